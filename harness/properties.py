@@ -1,0 +1,283 @@
+"""The one catalog of JSBSim property paths the harness uses, with units.
+
+Every consumer of the property tree (the closed loop, faults, the recorder, the MAVLink
+bridge, tests) takes its paths from here; no property path is spelled anywhere else.
+The NF-15B model in ``aircraft/nf15b`` defines every custom path below, and a test checks
+that each one exists in the loaded model.
+
+Surfaces are named and ordered as in :data:`SURFACES`; the MAVLink servo instance of a
+surface is its index plus one (see ``DESIGN.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Property:
+    """A JSBSim property path with its unit and meaning.
+
+    Parameters
+    ----------
+    path : str
+        Path in the JSBSim property tree.
+    unit : str
+        Unit of the value ("rad", "rad/s", "ft", "norm", "lbf*ft", "1", ...).
+    description : str
+        What the value means.
+    """
+
+    path: str
+    unit: str
+    description: str
+
+    def __str__(self) -> str:
+        return self.path
+
+
+#: Surfaces in their canonical order. Index + 1 is the MAVLink servo instance.
+SURFACES: tuple[str, ...] = (
+    "aileron_left",
+    "aileron_right",
+    "stab_left",
+    "stab_right",
+    "rudder_left",
+    "rudder_right",
+    "canard_left",
+    "canard_right",
+)
+
+#: Surfaces the controller allocates; the canards are scheduled by the model itself.
+CONTROLLED_SURFACES: tuple[str, ...] = SURFACES[:6]
+
+#: Body axes in order, as used for rates, moments and networks.
+AXES: tuple[str, ...] = ("roll", "pitch", "yaw")
+
+
+def _dash(name: str) -> str:
+    return name.replace("_", "-")
+
+
+# --- simulation ------------------------------------------------------------------------
+sim_time_s = Property("simulation/sim-time-sec", "s", "simulation time")
+sim_dt_s = Property("simulation/dt", "s", "integration step")
+random_seed = Property("simulation/randomseed", "1", "seed of JSBSim's random generator")
+
+# --- initial conditions ----------------------------------------------------------------
+ic_alt_ft = Property("ic/h-sl-ft", "ft", "initial altitude above sea level")
+ic_mach = Property("ic/mach", "1", "initial Mach number")
+ic_psi_deg = Property("ic/psi-true-deg", "deg", "initial true heading")
+ic_gamma_deg = Property("ic/gamma-deg", "deg", "initial flight-path angle")
+ic_lat_deg = Property("ic/lat-geod-deg", "deg", "initial geodetic latitude")
+ic_lon_deg = Property("ic/long-gc-deg", "deg", "initial longitude")
+ic_p_radps = Property("ic/p-rad_sec", "rad/s", "initial body roll rate")
+ic_q_radps = Property("ic/q-rad_sec", "rad/s", "initial body pitch rate")
+ic_r_radps = Property("ic/r-rad_sec", "rad/s", "initial body yaw rate")
+
+# --- truth state -----------------------------------------------------------------------
+p_radps = Property("velocities/p-rad_sec", "rad/s", "body roll rate (truth)")
+q_radps = Property("velocities/q-rad_sec", "rad/s", "body pitch rate (truth)")
+r_radps = Property("velocities/r-rad_sec", "rad/s", "body yaw rate (truth)")
+alpha_rad = Property("aero/alpha-rad", "rad", "angle of attack (truth)")
+beta_rad = Property("aero/beta-rad", "rad", "sideslip angle (truth)")
+phi_rad = Property("attitude/phi-rad", "rad", "roll angle")
+theta_rad = Property("attitude/theta-rad", "rad", "pitch angle")
+psi_rad = Property("attitude/psi-rad", "rad", "true heading")
+alt_ft = Property("position/h-sl-ft", "ft", "altitude above sea level")
+lat_deg = Property("position/lat-geod-deg", "deg", "geodetic latitude")
+lon_deg = Property("position/long-gc-deg", "deg", "longitude")
+vtrue_fps = Property("velocities/vt-fps", "ft/s", "true airspeed")
+vcas_kts = Property("velocities/vc-kts", "kt", "calibrated airspeed")
+mach = Property("velocities/mach", "1", "Mach number")
+qbar_psf = Property("aero/qbar-psf", "lbf/ft^2", "dynamic pressure")
+hdot_fps = Property("velocities/h-dot-fps", "ft/s", "rate of climb")
+v_north_fps = Property("velocities/v-north-fps", "ft/s", "velocity north")
+v_east_fps = Property("velocities/v-east-fps", "ft/s", "velocity east")
+v_down_fps = Property("velocities/v-down-fps", "ft/s", "velocity down")
+nz_g = Property("accelerations/Nz", "g", "normal load factor (positive up)")
+ax_fps2 = Property("accelerations/udot-ft_sec2", "ft/s^2", "body x acceleration")
+ay_fps2 = Property("accelerations/vdot-ft_sec2", "ft/s^2", "body y acceleration")
+az_fps2 = Property("accelerations/wdot-ft_sec2", "ft/s^2", "body z acceleration")
+
+# --- moments and forces (for verification and disturbances) ----------------------------
+l_aero_lbsft = Property("moments/l-aero-lbsft", "lbf*ft", "aerodynamic rolling moment")
+m_aero_lbsft = Property("moments/m-aero-lbsft", "lbf*ft", "aerodynamic pitching moment")
+n_aero_lbsft = Property("moments/n-aero-lbsft", "lbf*ft", "aerodynamic yawing moment")
+l_external_lbsft = Property("moments/l-external-lbsft", "lbf*ft", "external rolling moment")
+m_external_lbsft = Property("moments/m-external-lbsft", "lbf*ft", "external pitching moment")
+n_external_lbsft = Property("moments/n-external-lbsft", "lbf*ft", "external yawing moment")
+x_aero_lbs = Property("forces/fbx-aero-lbs", "lbf", "aerodynamic body x force")
+y_aero_lbs = Property("forces/fby-aero-lbs", "lbf", "aerodynamic body y force")
+z_aero_lbs = Property("forces/fbz-aero-lbs", "lbf", "aerodynamic body z force")
+
+#: Disturbance moment magnitude about each body axis (JSBSim external reactions).
+disturbance_lbsft: dict[str, Property] = {
+    axis: Property(
+        f"external_reactions/disturbance-{axis}/magnitude-lbsft",
+        "lbf*ft",
+        f"disturbance moment about the body {axis} axis",
+    )
+    for axis in AXES
+}
+
+# --- sensors (what the controller reads) -----------------------------------------------
+_SENSED = {
+    "p": ("rad/s", "roll rate"),
+    "q": ("rad/s", "pitch rate"),
+    "r": ("rad/s", "yaw rate"),
+    "alpha": ("rad", "angle of attack"),
+    "beta": ("rad", "sideslip"),
+}
+_SENSOR_UNIT_SUFFIX = {"rad/s": "radps", "rad": "rad"}
+
+#: Sensor outputs, keyed "p", "q", "r", "alpha", "beta".
+sensor: dict[str, Property] = {
+    key: Property(
+        f"sensors/{key}-{_SENSOR_UNIT_SUFFIX[unit]}", unit, f"sensed {text} (sensor output)"
+    )
+    for key, (unit, text) in _SENSED.items()
+}
+
+#: Rate-gyro settings and faults per gyro ("p", "q", "r").
+GYROS: tuple[str, ...] = ("p", "q", "r")
+gyro_noise_radps: dict[str, Property] = {
+    g: Property(f"sensors/gyro-{g}/noise-radps", "rad/s", f"{g} gyro noise standard deviation")
+    for g in GYROS
+}
+gyro_bias_radps: dict[str, Property] = {
+    g: Property(f"sensors/gyro-{g}/bias-radps", "rad/s", f"{g} gyro bias") for g in GYROS
+}
+gyro_fail_off: dict[str, Property] = {
+    g: Property(f"sensors/gyro-{g}/fail-off", "bool", f"{g} gyro reads zero when 1")
+    for g in GYROS
+}
+gyro_fail_stuck: dict[str, Property] = {
+    g: Property(f"sensors/gyro-{g}/fail-stuck", "bool", f"{g} gyro holds its output when 1")
+    for g in GYROS
+}
+
+
+# --- surfaces --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SurfaceProperties:
+    """Property paths of one control surface, its command and its fault hooks."""
+
+    name: str
+    cmd_rad: Property
+    pos_rad: Property
+    trim_rad: Property
+    fault_lock: Property
+    fault_lock_angle_rad: Property
+    fault_stuck: Property
+    fault_float: Property
+    fault_hardover: Property
+    fault_effectiveness: Property
+
+
+def _surface(name: str) -> SurfaceProperties:
+    base = f"fcs/{_dash(name)}"
+    text = name.replace("_", " ")
+    return SurfaceProperties(
+        name=name,
+        cmd_rad=Property(f"{base}/cmd-rad", "rad", f"{text} command (controller output)"),
+        pos_rad=Property(f"{base}/pos-rad", "rad", f"{text} position (actuator output)"),
+        trim_rad=Property(f"{base}/trim-rad", "rad", f"{text} position at trim"),
+        fault_lock=Property(f"{base}/fault/lock", "bool", f"{text} locked at lock angle when 1"),
+        fault_lock_angle_rad=Property(
+            f"{base}/fault/lock-angle-rad", "rad", f"{text} lock angle (absolute)"
+        ),
+        fault_stuck=Property(f"{base}/fault/stuck", "bool", f"{text} holds its position when 1"),
+        fault_float=Property(
+            f"{base}/fault/float", "bool", f"{text} floats (no hinge moment, trails) when 1"
+        ),
+        fault_hardover=Property(
+            f"{base}/fault/hardover", "-1/0/1", f"{text} driven to its lower/upper limit"
+        ),
+        fault_effectiveness=Property(
+            f"{base}/fault/effectiveness", "1", f"{text} effectiveness (1 nominal, 0 lost)"
+        ),
+    )
+
+
+surface: dict[str, SurfaceProperties] = {name: _surface(name) for name in SURFACES}
+
+# --- pilot inputs and rate commands ----------------------------------------------------
+lat_stick_norm = Property("fcs/pilot/lat-stick-norm", "norm", "lateral stick, -1 left .. 1 right")
+lon_stick_norm = Property("fcs/pilot/lon-stick-norm", "norm", "longitudinal stick, -1 .. 1 aft")
+pedal_norm = Property("fcs/pilot/pedal-norm", "norm", "pedals, -1 left .. 1 right")
+rate_cmd_radps: dict[str, Property] = {
+    axis: Property(f"fcs/pilot/{axis}-rate-cmd-radps", "rad/s", f"commanded {axis} rate")
+    for axis in AXES
+}
+
+# --- engine and autothrottle -----------------------------------------------------------
+throttle_cmd_norm = Property("fcs/throttle-cmd-norm", "norm", "throttle command, engine 0")
+autothrottle_engage = Property("fcs/autothrottle/engage", "bool", "autothrottle holds Mach")
+autothrottle_mach = Property("fcs/autothrottle/mach-setpoint", "1", "autothrottle Mach setpoint")
+
+
+# --- plant derivative scales -----------------------------------------------------------
+def derivative_scale(key: str) -> Property:
+    """Scale of one aerodynamic derivative of the plant (1 nominal).
+
+    Parameters
+    ----------
+    key : str
+        Derivative key as in the derivative table, e.g. ``"Clp"`` or ``"Cm_stab_left"``.
+    """
+    return Property(f"aero/scale/{key}", "1", f"plant scale of derivative {key}")
+
+
+# --- adaptive controller internals, written back into the tree -------------------------
+@dataclass(frozen=True)
+class AxisInternals:
+    """Controller internals of one axis, written into the tree every control frame."""
+
+    axis: str
+    ref_radps: Property
+    error_radps: Property
+    hedge_radps2: Property
+    net_out_radps2: Property
+    node_count: Property
+
+
+def _axis_internals(axis: str) -> AxisInternals:
+    base = f"adaptive/{axis}"
+    return AxisInternals(
+        axis=axis,
+        ref_radps=Property(f"{base}/ref-radps", "rad/s", f"{axis} reference-model rate"),
+        error_radps=Property(f"{base}/error-radps", "rad/s", f"{axis} tracking error"),
+        hedge_radps2=Property(f"{base}/hedge-radps2", "rad/s^2", f"{axis} hedge signal"),
+        net_out_radps2=Property(f"{base}/net-out-radps2", "rad/s^2", f"{axis} network output"),
+        node_count=Property(f"{base}/node-count", "1", f"{axis} network node count"),
+    )
+
+
+adaptive_axis: dict[str, AxisInternals] = {axis: _axis_internals(axis) for axis in AXES}
+
+
+def custom_properties() -> list[Property]:
+    """Every catalog path the NF-15B model itself must define (not JSBSim built-ins)."""
+    props: list[Property] = [*disturbance_lbsft.values(), *sensor.values()]
+    for table in (gyro_noise_radps, gyro_bias_radps, gyro_fail_off, gyro_fail_stuck):
+        props.extend(table.values())
+    for s in surface.values():
+        props.extend(
+            [
+                s.cmd_rad,
+                s.pos_rad,
+                s.trim_rad,
+                s.fault_lock,
+                s.fault_lock_angle_rad,
+                s.fault_stuck,
+                s.fault_float,
+                s.fault_hardover,
+                s.fault_effectiveness,
+            ]
+        )
+    props.extend([lat_stick_norm, lon_stick_norm, pedal_norm, *rate_cmd_radps.values()])
+    props.extend([autothrottle_engage, autothrottle_mach])
+    for a in adaptive_axis.values():
+        props.extend([a.ref_radps, a.error_radps, a.hedge_radps2, a.net_out_radps2, a.node_count])
+    return props
