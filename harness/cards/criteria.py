@@ -1,0 +1,183 @@
+"""Pass/fail criteria of a card, evaluated on recorded telemetry arrays.
+
+Telemetry is a mapping of column name -> float64 array (the team brief's columns, radians
+inside); card limits are in degrees, so errors are converted to deg/s here. A window with no
+recorded sample (a run that aborted before it) gives ``value = nan`` and fails.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.cards.schema import (
+    Bound,
+    Card,
+    Criterion,
+    MaxAbsError,
+    MaxNodeCount,
+    MaxTimeSaturated,
+    RmsError,
+    Window,
+    signal_column,
+)
+
+#: Tolerance on window edges, s (recorded times are sums of float steps).
+_EDGE_TOL_S = 1e-9
+_AXIS_ERROR_COLUMN = {"roll": "p_err_radps", "pitch": "q_err_radps", "yaw": "r_err_radps"}
+
+
+@dataclass(frozen=True)
+class CriterionResult:
+    """Outcome of one criterion: ``passed`` is ``value <= limit`` (False for nan)."""
+
+    name: str
+    value: float
+    limit: float
+    passed: bool
+    unit: str
+
+
+FaultWindows = Mapping[str, tuple[float, float]]
+
+
+def resolve_window_s(
+    window: Window, duration_s: float, fault_windows: FaultWindows
+) -> tuple[float, float]:
+    """``(start_s, end_s)`` of a window, clipped to [0, duration_s]."""
+    return window.resolve_s(duration_s, fault_windows)
+
+
+def window_mask(time_s: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
+    """Boolean mask of the samples with ``start_s <= t <= end_s``."""
+    return (time_s >= start_s - _EDGE_TOL_S) & (time_s <= end_s + _EDGE_TOL_S)
+
+
+def _column(telemetry: Mapping[str, np.ndarray], name: str) -> np.ndarray:
+    try:
+        return np.asarray(telemetry[name], dtype=np.float64)
+    except KeyError:
+        raise KeyError(f"telemetry has no column '{name}'") from None
+
+
+def _max_abs(values: np.ndarray) -> float:
+    return float(np.max(np.abs(values))) if values.size else float("nan")
+
+
+def _sample_period_s(time_s: np.ndarray, fallback_s: float) -> float:
+    return float(np.median(np.diff(time_s))) if time_s.size >= 2 else fallback_s
+
+
+def _evaluate_one(
+    crit: Criterion,
+    card: Card,
+    telemetry: Mapping[str, np.ndarray],
+    start_s: float,
+    end_s: float,
+) -> CriterionResult:
+    time_s = _column(telemetry, "time_s")
+    if isinstance(crit, MaxAbsError | RmsError):
+        err_dps = np.rad2deg(_column(telemetry, _AXIS_ERROR_COLUMN[crit.axis]))
+        inside = err_dps[window_mask(time_s, start_s, end_s)]
+        if isinstance(crit, MaxAbsError):
+            value = _max_abs(inside)
+        else:
+            value = float(np.sqrt(np.mean(inside**2))) if inside.size else float("nan")
+        return _result(crit.name, value, crit.limit_dps, "deg/s")
+    if isinstance(crit, Bound):
+        column, scale, unit = signal_column(crit.signal, telemetry.keys())
+        values = scale * _column(telemetry, column)
+        center = crit.center
+        if crit.relative_to == "initial":
+            center += float(values[0]) if values.size else float("nan")
+        inside = values[window_mask(time_s, start_s + crit.settle_s, end_s)]
+        return _result(crit.name, _max_abs(inside - center), crit.limit, unit)
+    if isinstance(crit, MaxNodeCount):
+        nodes = _column(telemetry, f"{crit.axis}_node_count")
+        inside = nodes[window_mask(time_s, start_s, end_s)]
+        value = float(np.max(inside)) if inside.size else float("nan")
+        return _result(crit.name, value, float(crit.limit), "nodes")
+    if isinstance(crit, MaxTimeSaturated):
+        mask = window_mask(time_s, start_s, end_s)
+        saturated = _column(telemetry, "alloc_saturated")[mask] >= 0.5
+        period_s = _sample_period_s(time_s, 1.0 / card.record_rate_hz)
+        value = float(np.count_nonzero(saturated)) * period_s if mask.any() else float("nan")
+        return _result(crit.name, value, crit.limit_s, "s")
+    raise TypeError(f"unknown criterion {crit!r}")  # pragma: no cover - schema is closed
+
+
+def _result(name: str, value: float, limit: float, unit: str) -> CriterionResult:
+    return CriterionResult(
+        name=name, value=value, limit=float(limit), passed=bool(value <= limit), unit=unit
+    )
+
+
+def evaluate_criteria(
+    card: Card,
+    telemetry: Mapping[str, np.ndarray],
+    fault_windows: FaultWindows | None = None,
+) -> list[CriterionResult]:
+    """Evaluate every criterion of ``card`` on recorded telemetry.
+
+    Parameters
+    ----------
+    card : Card
+        The card whose criteria to evaluate.
+    telemetry : mapping of str to numpy.ndarray
+        Column name -> float64 array, one row per recorded frame; ``time_s`` is required, and
+        the columns each criterion reads (``p_err_radps``, ``roll_node_count``,
+        ``alloc_saturated``, a bound's signal, ...).
+    fault_windows : mapping of str to tuple of (float, float), optional
+        Timeline id -> (start_s, end_s) as the run applied them. Ids it lacks fall back to
+        the card's schedule (:meth:`Card.timeline_windows_s`); omitted: the schedule. A
+        window anchored to an id found in neither is empty: its criterion fails with nan.
+
+    Returns
+    -------
+    list of CriterionResult
+        One per criterion, in card order; values in card units (deg/s, the bound signal's
+        unit, nodes, s).
+
+    Raises
+    ------
+    KeyError
+        When telemetry lacks a column a criterion needs.
+    """
+    windows = _timeline(card, fault_windows)
+    return [
+        _evaluate_one(crit, card, telemetry, *_resolve_or_empty(crit, card, windows))
+        for crit in card.criteria
+    ]
+
+
+def _timeline(card: Card, fault_windows: FaultWindows | None) -> dict[str, tuple[float, float]]:
+    windows = dict(card.timeline_windows_s())
+    windows.update(fault_windows or {})
+    return windows
+
+
+def _resolve_or_empty(crit: Criterion, card: Card, windows: FaultWindows) -> tuple[float, float]:
+    """Resolved window, or an empty one (inf, -inf) when its fault is unknown (a card whose
+    timeline was stripped, e.g. for live flying): the criterion then fails with nan."""
+    try:
+        return resolve_window_s(crit.window, card.duration_s, windows)
+    except KeyError:
+        return math.inf, -math.inf
+
+
+def criterion_windows_s(
+    card: Card, fault_windows: FaultWindows | None = None
+) -> dict[str, tuple[float, float]]:
+    """Resolved ``(start_s, end_s)`` of every criterion by name (for per-window metrics such
+    as metrics.json ``max_error_dps``); a bound's window starts after its settling time."""
+    windows = _timeline(card, fault_windows)
+    out = {}
+    for crit in card.criteria:
+        start_s, end_s = _resolve_or_empty(crit, card, windows)
+        if isinstance(crit, Bound):
+            start_s += crit.settle_s
+        out[crit.name] = (start_s, end_s)
+    return out

@@ -1,0 +1,928 @@
+"""The test-card schema (pydantic v2, unknown fields rejected).
+
+A card is a YAML file validated into :class:`Card`. Angles and rates are in degrees in cards
+(field names say so: ``angle_deg``, ``limit_dps``); the helpers that feed the loop return
+radians. Times are seconds from the start of the run.
+
+Pilot inputs are either piloted-style sticks (normalized -1..1, mapped to rate commands by the
+card's :class:`CommandGradients`) or rate commands directly; each channel is a list of shapes
+from :mod:`harness.cards.shapes`, summed.
+
+Time points in criteria windows are a number of seconds, or ``{from: ANCHOR, offset_s: X}``
+with ANCHOR one of ``start`` (t = 0), ``end`` (t = duration_s), ``fault:ID`` (start of the
+timeline entry ID) or ``fault:ID:end`` (its end). Timeline entries are surface faults, gyro
+faults and disturbances; their ids share one namespace.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterable, Mapping
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
+
+from harness import properties
+from harness.cards.errors import FieldProblem, describe_validation_error, set_dotted_path
+from harness.cards.shapes import BandLimitedNoise, Shape, Sine, Step, sample_signal
+from harness.properties import AXES, SURFACES
+
+# --- vocabularies ----------------------------------------------------------------------
+BASE_DERIVATIVE_KEYS: tuple[str, ...] = tuple(
+    "CL0 CLa CLq CLadot CD0 CDa CY0 CYb CYp CYr Cl0 Clb Clp Clr Cm0 Cma Cmq Cmadot "
+    "Cn0 Cnb Cnp Cnr".split()
+)
+SURFACE_COEFFICIENTS: tuple[str, ...] = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+#: Every derivative key (plant scales ``aero/scale/<key>`` and onboard-model errors).
+DERIVATIVE_KEYS: tuple[str, ...] = BASE_DERIVATIVE_KEYS + tuple(
+    f"{coef}_{s}" for s in SURFACES for coef in SURFACE_COEFFICIENTS
+)
+
+#: Telemetry columns every run records (radians inside), as in the team brief.
+TELEMETRY_COLUMNS: tuple[str, ...] = (
+    "time_s",
+    *"p_radps q_radps r_radps alpha_rad beta_rad phi_rad theta_rad psi_rad".split(),
+    *"alt_ft mach vtrue_fps qbar_psf nz_g".split(),
+    *(f"{g}_{what}_radps" for what in ("cmd", "ref", "err") for g in "pqr"),
+    *(f"{a}_{what}" for a in AXES for what in ("hedge_radps2", "net_out_radps2", "node_count")),
+    *(f"{s}_{what}_rad" for s in SURFACES for what in ("cmd", "pos")),
+    "alloc_saturated",
+)
+
+#: Names a card may list in ``record.extra_signals``: Property names in harness.properties.
+EXTRA_SIGNALS: tuple[str, ...] = tuple(
+    sorted(
+        name
+        for name, value in vars(properties).items()
+        if isinstance(value, properties.Property) and name not in TELEMETRY_COLUMNS
+    )
+)
+
+#: Radian suffixes of telemetry columns -> (degree suffix used in cards, unit in cards).
+_RAD_TO_DEG_SUFFIX: tuple[tuple[str, str, str], ...] = (
+    ("_radps2", "_dps2", "deg/s^2"),
+    ("_radps", "_dps", "deg/s"),
+    ("_rad", "_deg", "deg"),
+)
+_UNIT_BY_SUFFIX: tuple[tuple[str, str], ...] = (
+    ("_deg", "deg"),
+    ("_dps2", "deg/s^2"),
+    ("_dps", "deg/s"),
+    ("_ft", "ft"),
+    ("_fps", "ft/s"),
+    ("_psf", "lbf/ft^2"),
+    ("_g", "g"),
+    ("_s", "s"),
+    ("_lbsft", "lbf*ft"),
+    ("_lbs", "lbf"),
+    ("_kts", "kt"),
+    ("_norm", "norm"),
+    ("_node_count", "nodes"),
+    ("_fps2", "ft/s^2"),
+)
+
+
+def card_signal_name(column: str) -> str:
+    """Name by which a card refers to a telemetry column (radians -> degrees)."""
+    for rad, deg, _unit in _RAD_TO_DEG_SUFFIX:
+        if column.endswith(rad):
+            return column[: -len(rad)] + deg
+    return column
+
+
+def signal_column(
+    signal: str, available: Iterable[str] = TELEMETRY_COLUMNS
+) -> tuple[str, float, str]:
+    """Telemetry column, scale factor and unit of a card signal name.
+
+    ``value_in_card_units = scale * telemetry[column]``. A name that is itself an available
+    column is used as it is (``nz_g``, ``lat_deg``); otherwise a degree name maps to its radian
+    column (``alpha_deg`` -> ``alpha_rad``, ``p_err_dps`` -> ``p_err_radps``).
+
+    Parameters
+    ----------
+    signal : str
+        A card signal name such as ``p_err_dps``, ``alpha_deg``, ``nz_g``, ``roll_node_count``.
+    available : iterable of str
+        Recorded column names (default: the standard telemetry columns).
+    """
+    if signal not in set(available):
+        for rad, deg, unit in _RAD_TO_DEG_SUFFIX:
+            if signal.endswith(deg):
+                return signal[: -len(deg)] + rad, float(np.rad2deg(1.0)), unit
+    for suffix, unit in _UNIT_BY_SUFFIX:
+        if signal.endswith(suffix):
+            return signal, 1.0, unit
+    return signal, 1.0, "1"
+
+
+def _did_you_mean(word: str, choices: tuple[str, ...] | list[str]) -> str:
+    hint = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean '{hint[0]}'?)" if hint else ""
+
+
+def _check_derivative_key(key: str) -> str:
+    if key not in DERIVATIVE_KEYS:
+        raise ValueError(
+            f"unknown derivative key '{key}'{_did_you_mean(key, DERIVATIVE_KEYS)}; keys are "
+            f"{' '.join(BASE_DERIVATIVE_KEYS)} or COEF_SURFACE with COEF in "
+            f"{'/'.join(SURFACE_COEFFICIENTS)} and SURFACE in {'/'.join(SURFACES)}"
+        )
+    return key
+
+
+DerivativeKey = Annotated[str, AfterValidator(_check_derivative_key)]
+#: Derivative key -> scale factor (1 nominal).
+DerivativeScales = dict[DerivativeKey, float]
+NonNegative = Annotated[float, Field(ge=0.0)]
+Positive = Annotated[float, Field(gt=0.0)]
+SurfaceName = Literal[SURFACES]  # type: ignore[valid-type]
+FaultSurface = Literal[(*SURFACES, "all")]  # type: ignore[valid-type]
+Axis = Literal[AXES]  # type: ignore[valid-type]
+Gyro = Literal["p", "q", "r"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, allow_inf_nan=False, populate_by_name=True
+    )
+
+
+# --- conditions, rates, controller -----------------------------------------------------
+class InitialConditions(_Strict):
+    """Requested flight condition and how far the trimmed start may be from it."""
+
+    alt_ft: Positive = 25000.0
+    mach: Annotated[float, Field(gt=0.0, lt=3.0)] = 0.9
+    heading_deg: Annotated[float, Field(ge=0.0, lt=360.0)] = 0.0
+    alt_tol_ft: NonNegative = 100.0
+    mach_tol: NonNegative = 0.01
+    heading_tol_deg: NonNegative = 1.0
+
+
+class ControllerSettings(_Strict):
+    """Controller mode, parameter overrides and onboard-model errors.
+
+    ``params`` is passed to the controller, which validates the names. ``onboard_model_scales``
+    multiplies derivatives of the onboard (dynamic-inversion) model only, e.g. ``{Clp: 0.5}``.
+    """
+
+    mode: Literal["di", "di+rbf", "di+sorbfn"] = "di+sorbfn"
+    params: dict[str, float | str] = Field(default_factory=dict)
+    onboard_model_scales: DerivativeScales = Field(default_factory=dict)
+
+
+class CommandGradients(_Strict):
+    """Rate command at full stick deflection, deg/s per unit of normalized stick.
+
+    Right lateral stick -> positive (right) roll rate, aft longitudinal stick -> positive
+    (nose-up) pitch rate, right pedal -> positive (nose-right) yaw rate.
+    """
+
+    roll_dps: Positive = 100.0
+    pitch_dps: Positive = 20.0
+    yaw_dps: Positive = 10.0
+
+
+def stick_to_rate_commands_radps(
+    lateral: np.ndarray | float,
+    longitudinal: np.ndarray | float,
+    pedals: np.ndarray | float,
+    gradients: CommandGradients | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Map normalized stick and pedal positions to body-rate commands.
+
+    Stick values are clipped to -1..1 (a stick has stops), then multiplied by the command
+    gradients. Used for card inputs and for live sticks (MANUAL_CONTROL).
+
+    Parameters
+    ----------
+    lateral, longitudinal, pedals : numpy.ndarray or float
+        Normalized positions: lateral right +, longitudinal aft +, pedals right +.
+    gradients : CommandGradients, optional
+        Command gradients; the defaults (roll 100, pitch 20, yaw 10 deg/s) when omitted.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(p_cmd_radps, q_cmd_radps, r_cmd_radps)``, float64, shaped like the inputs.
+    """
+    g = gradients if gradients is not None else CommandGradients()
+    out = []
+    for stick, gradient_dps in (
+        (lateral, g.roll_dps),
+        (longitudinal, g.pitch_dps),
+        (pedals, g.yaw_dps),
+    ):
+        clipped = np.clip(np.asarray(stick, dtype=np.float64), -1.0, 1.0)
+        out.append(np.deg2rad(gradient_dps) * clipped)
+    return out[0], out[1], out[2]
+
+
+class StickInputs(_Strict):
+    """Piloted-style inputs, normalized -1..1, each the sum of its shapes."""
+
+    lateral: list[Shape] = Field(default_factory=list)
+    longitudinal: list[Shape] = Field(default_factory=list)
+    pedals: list[Shape] = Field(default_factory=list)
+
+
+class RateCommands(_Strict):
+    """Body-rate commands directly, deg/s, each the sum of its shapes."""
+
+    p_dps: list[Shape] = Field(default_factory=list)
+    q_dps: list[Shape] = Field(default_factory=list)
+    r_dps: list[Shape] = Field(default_factory=list)
+
+
+# --- timeline: surface faults, gyro faults, disturbances -------------------------------
+Identifier = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
+
+
+class _Timed(_Strict):
+    id: Identifier
+    start_s: NonNegative
+    end_s: NonNegative | None = None
+
+    @model_validator(mode="after")
+    def _end_after_start(self) -> _Timed:
+        if self.end_s is not None and self.end_s <= self.start_s:
+            raise FieldProblem("end_s", f"{self.end_s} is not after start_s ({self.start_s})")
+        return self
+
+
+class _SurfaceFault(_Timed):
+    surface: FaultSurface
+
+
+class LockFault(_SurfaceFault):
+    """Surface driven to and held at an angle: ``relative_to: trim`` adds ``angle_deg`` to
+    the surface's trim position (-10 = trailing edge 10 deg up from trim), ``absolute`` uses
+    it as the position."""
+
+    kind: Literal["lock"]
+    angle_deg: float
+    relative_to: Literal["trim", "absolute"] = "trim"
+
+
+class StuckFault(_SurfaceFault):
+    """Surface holds the position it has at ``start_s``."""
+
+    kind: Literal["stuck"]
+
+
+class FloatFault(_SurfaceFault):
+    """Surface floats free (no hinge moment, trails the flow)."""
+
+    kind: Literal["float"]
+
+
+class HardoverFault(_SurfaceFault):
+    """Surface driven to its upper (+1) or lower (-1) position limit."""
+
+    kind: Literal["hardover"]
+    direction: Literal[1, -1]
+
+
+class LossFault(_SurfaceFault):
+    """Surface keeps ``effectiveness`` of its moments (0 = no effect, 1 = nominal)."""
+
+    kind: Literal["loss"]
+    effectiveness: Annotated[float, Field(ge=0.0, le=1.0)]
+
+
+SurfaceFault = Annotated[
+    LockFault | StuckFault | FloatFault | HardoverFault | LossFault, Field(discriminator="kind")
+]
+
+
+class _GyroFault(_Timed):
+    gyro: Gyro
+
+
+class GyroOff(_GyroFault):
+    """Gyro output reads zero."""
+
+    kind: Literal["off"]
+
+
+class GyroStuck(_GyroFault):
+    """Gyro output holds its value at ``start_s``."""
+
+    kind: Literal["stuck"]
+
+
+class GyroBias(_GyroFault):
+    """Gyro output offset by ``bias_dps``."""
+
+    kind: Literal["bias"]
+    bias_dps: float
+
+
+class GyroNoise(_GyroFault):
+    """Gyro noise standard deviation set to ``noise_dps``."""
+
+    kind: Literal["noise"]
+    noise_dps: NonNegative
+
+
+GyroFault = Annotated[GyroOff | GyroStuck | GyroBias | GyroNoise, Field(discriminator="kind")]
+
+
+class _Disturbance(_Timed):
+    axis: Axis
+    start_s: NonNegative = 0.0
+
+
+class StepDisturbance(_Disturbance):
+    """Constant moment of ``amplitude_lbsft`` from ``start_s`` to ``end_s``."""
+
+    shape: Literal["step"]
+    amplitude_lbsft: float
+    rise_s: NonNegative = 0.0
+
+    def to_shape(self, seed: int) -> list[Step]:  # noqa: ARG002 - uniform signature
+        on = Step(
+            kind="step", start_s=self.start_s, amplitude=self.amplitude_lbsft, rise_s=self.rise_s
+        )
+        if self.end_s is None:
+            return [on]
+        off = Step(
+            kind="step", start_s=self.end_s, amplitude=-self.amplitude_lbsft, rise_s=self.rise_s
+        )
+        return [on, off]
+
+
+class SineDisturbance(_Disturbance):
+    """Sinusoidal moment ``amplitude_lbsft * sin(2 pi f (t - start_s) + phase)``."""
+
+    shape: Literal["sine"]
+    amplitude_lbsft: float
+    frequency_hz: Positive
+    phase_deg: float = 0.0
+
+    def to_shape(self, seed: int) -> list[Sine]:  # noqa: ARG002 - uniform signature
+        return [
+            Sine(
+                kind="sine",
+                amplitude=self.amplitude_lbsft,
+                frequency_hz=self.frequency_hz,
+                phase_deg=self.phase_deg,
+                start_s=self.start_s,
+                end_s=self.end_s,
+            )
+        ]
+
+
+class NoiseDisturbance(_Disturbance):
+    """Band-limited noise moment, standard deviation ``amplitude_lbsft``, content up to
+    ``bandwidth_hz``; its random stream is drawn from the run seed and ``seed_offset``."""
+
+    shape: Literal["noise"]
+    amplitude_lbsft: NonNegative
+    bandwidth_hz: Positive
+    seed_offset: Annotated[int, Field(ge=0)] = 0
+
+    def to_shape(self, seed: int) -> list[BandLimitedNoise]:
+        stream = int(np.random.SeedSequence([seed, self.seed_offset]).generate_state(1)[0])
+        return [
+            BandLimitedNoise(
+                kind="noise",
+                amplitude=self.amplitude_lbsft,
+                bandwidth_hz=self.bandwidth_hz,
+                seed=stream,
+                start_s=self.start_s,
+                end_s=self.end_s,
+            )
+        ]
+
+
+Disturbance = Annotated[
+    StepDisturbance | SineDisturbance | NoiseDisturbance, Field(discriminator="shape")
+]
+
+
+# --- plant, sensors --------------------------------------------------------------------
+class PlantSettings(_Strict):
+    """Uncertainty of the simulated aircraft: derivative key -> scale (1 nominal)."""
+
+    derivative_scales: DerivativeScales = Field(default_factory=dict)
+
+
+class GyroTriple(_Strict):
+    """One value per rate gyro, deg/s."""
+
+    p: float = 0.0
+    q: float = 0.0
+    r: float = 0.0
+
+
+class SensorSettings(_Strict):
+    """Rate-gyro noise (standard deviation) and bias for the whole run, deg/s."""
+
+    gyro_noise_dps: GyroTriple = Field(default_factory=GyroTriple)
+    gyro_bias_dps: GyroTriple = Field(default_factory=GyroTriple)
+
+    @model_validator(mode="after")
+    def _noise_non_negative(self) -> SensorSettings:
+        n = self.gyro_noise_dps
+        if min(n.p, n.q, n.r) < 0.0:
+            raise FieldProblem("gyro_noise_dps", "a standard deviation must be >= 0")
+        return self
+
+
+# --- criteria --------------------------------------------------------------------------
+_ANCHOR = re.compile(r"^(start|end|fault:([A-Za-z_][A-Za-z0-9_\-]*)(:end)?)$")
+
+
+class TimeRef(_Strict):
+    """A time point: ``offset_s`` after an anchor (``start``, ``end``, ``fault:ID``,
+    ``fault:ID:end``). In YAML a plain number means ``{from: start, offset_s: number}``."""
+
+    anchor: str = Field("start", alias="from")
+    offset_s: float = 0.0
+
+    @model_validator(mode="after")
+    def _known_anchor(self) -> TimeRef:
+        if not _ANCHOR.match(self.anchor):
+            raise FieldProblem(
+                "from", f"'{self.anchor}' is not start, end, fault:ID or fault:ID:end"
+            )
+        return self
+
+    @property
+    def fault_id(self) -> str | None:
+        """Id of the timeline entry the time is relative to, if any."""
+        match = _ANCHOR.match(self.anchor)
+        return match.group(2) if match else None
+
+    @property
+    def at_fault_end(self) -> bool:
+        """True when the anchor is the end of a timeline entry."""
+        return self.anchor.endswith(":end")
+
+    def resolve_s(
+        self, duration_s: float, fault_windows: Mapping[str, tuple[float, float]]
+    ) -> float:
+        """Absolute time, seconds from the start of the run.
+
+        Parameters
+        ----------
+        duration_s : float
+            Run duration (the ``end`` anchor).
+        fault_windows : mapping of str to tuple of (float, float)
+            Timeline id -> (start_s, end_s).
+
+        Raises
+        ------
+        KeyError
+            When the anchor names an id missing from ``fault_windows``.
+        """
+        fault_id = self.fault_id
+        if fault_id is not None:
+            start_s, end_s = fault_windows[fault_id]
+            anchor_s = end_s if self.at_fault_end else start_s
+        elif self.anchor == "end":
+            anchor_s = duration_s
+        else:
+            anchor_s = 0.0
+        return anchor_s + self.offset_s
+
+
+def _number_to_time_ref(value: Any) -> Any:
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return {"from": "start", "offset_s": value}
+    return value
+
+
+TimePoint = Annotated[
+    TimeRef, BeforeValidator(_number_to_time_ref, json_schema_input_type=float | TimeRef)
+]
+
+
+class Window(_Strict):
+    """Time window [start_s, end_s]; defaults to the whole run."""
+
+    start_s: TimePoint = Field(default_factory=TimeRef)
+    end_s: TimePoint = Field(default_factory=lambda: TimeRef(anchor="end"))
+
+    def resolve_s(
+        self, duration_s: float, fault_windows: Mapping[str, tuple[float, float]]
+    ) -> tuple[float, float]:
+        """``(start_s, end_s)`` in seconds from the start of the run, clipped to
+        [0, duration_s] (see :meth:`TimeRef.resolve_s`)."""
+        start_s = self.start_s.resolve_s(duration_s, fault_windows)
+        end_s = self.end_s.resolve_s(duration_s, fault_windows)
+        return max(0.0, start_s), min(duration_s, end_s)
+
+
+class _Criterion(_Strict):
+    name: Identifier
+    window: Window = Field(default_factory=Window)
+
+
+class MaxAbsError(_Criterion):
+    """Maximum |tracking error| (measured - reference) of one axis, deg/s."""
+
+    kind: Literal["max_abs_error"]
+    axis: Axis
+    limit_dps: NonNegative
+
+
+class RmsError(_Criterion):
+    """Root-mean-square tracking error of one axis, deg/s."""
+
+    kind: Literal["rms_error"]
+    axis: Axis
+    limit_dps: NonNegative
+
+
+class Bound(_Criterion):
+    """``|signal - center| <= limit`` at every sample from window start + ``settle_s`` to the
+    window end. ``signal`` is a card signal name (degrees: ``alpha_deg``, ``p_err_dps``);
+    ``limit`` and ``center`` are in that signal's unit. ``relative_to: initial`` adds the
+    signal's first recorded value (the trimmed start) to ``center``."""
+
+    kind: Literal["bound"]
+    signal: str
+    limit: NonNegative
+    center: float = 0.0
+    relative_to: Literal["absolute", "initial"] = "absolute"
+    settle_s: NonNegative = 0.0
+
+
+class MaxNodeCount(_Criterion):
+    """Maximum node count of one axis' network."""
+
+    kind: Literal["max_node_count"]
+    axis: Axis
+    limit: Annotated[int, Field(ge=0)]
+
+
+class MaxTimeSaturated(_Criterion):
+    """Total time the allocation is saturated (``alloc_saturated``), seconds."""
+
+    kind: Literal["max_time_saturated"]
+    limit_s: NonNegative
+
+
+Criterion = Annotated[
+    MaxAbsError | RmsError | Bound | MaxNodeCount | MaxTimeSaturated, Field(discriminator="kind")
+]
+
+
+# --- abort, record, dispersions --------------------------------------------------------
+class AbortLimits(_Strict):
+    """The run ends as ABORTED when a limit is crossed (NaN always aborts)."""
+
+    alpha_min_deg: float = -10.0
+    alpha_max_deg: float = 30.0
+    nz_min_g: float = -3.0
+    nz_max_g: float = 9.0
+    rate_max_dps: Positive = 400.0
+    alt_min_ft: float = 1000.0
+    alt_max_ft: float = 60000.0
+    vtrue_min_fps: NonNegative = 300.0
+
+    @model_validator(mode="after")
+    def _ranges(self) -> AbortLimits:
+        for low, high in (
+            ("alpha_min_deg", "alpha_max_deg"),
+            ("nz_min_g", "nz_max_g"),
+            ("alt_min_ft", "alt_max_ft"),
+        ):
+            if getattr(self, low) >= getattr(self, high):
+                raise FieldProblem(low, f"must be below {high}")
+        return self
+
+
+class RecordSettings(_Strict):
+    """Recording rate (default: the controller rate) and extra signals to record.
+
+    ``extra_signals`` are names of properties in :mod:`harness.properties` (``hdot_fps``,
+    ``l_aero_lbsft``, ...); each becomes a telemetry column of that name."""
+
+    rate_hz: Annotated[int, Field(gt=0)] | None = None
+    extra_signals: list[str] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _known_signals(self) -> RecordSettings:
+        for name in self.extra_signals:
+            if name not in EXTRA_SIGNALS:
+                raise FieldProblem(
+                    "extra_signals",
+                    f"'{name}' is not a property in harness.properties"
+                    f"{_did_you_mean(name, EXTRA_SIGNALS)}",
+                )
+        return self
+
+
+class Uniform(_Strict):
+    """Uniform on [low, high)."""
+
+    kind: Literal["uniform"]
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Uniform:
+        if self.high <= self.low:
+            raise FieldProblem("high", f"{self.high} does not exceed low ({self.low})")
+        return self
+
+    def draw(self, rng: np.random.Generator) -> float:
+        """One draw."""
+        return float(rng.uniform(self.low, self.high))
+
+    def probe_values(self) -> list[Any]:
+        """Values used to check that the dispersion's path accepts the distribution."""
+        return [self.low, self.high]
+
+
+class Normal(_Strict):
+    """Normal with ``mean`` and standard deviation ``std``."""
+
+    kind: Literal["normal"]
+    mean: float
+    std: NonNegative
+
+    def draw(self, rng: np.random.Generator) -> float:
+        """One draw."""
+        return float(rng.normal(self.mean, self.std))
+
+    def probe_values(self) -> list[Any]:
+        """Values used to check that the dispersion's path accepts the distribution."""
+        return [self.mean]
+
+
+class Choice(_Strict):
+    """One of ``values`` with equal probability."""
+
+    kind: Literal["choice"]
+    values: Annotated[list[float | str], Field(min_length=1)]
+
+    def draw(self, rng: np.random.Generator) -> float | str:
+        """One draw."""
+        return self.values[int(rng.integers(len(self.values)))]
+
+    def probe_values(self) -> list[Any]:
+        """Values used to check that the dispersion's path accepts the distribution."""
+        return list(self.values)
+
+
+Distribution = Annotated[Uniform | Normal | Choice, Field(discriminator="kind")]
+
+
+class Dispersion(_Strict):
+    """A campaign dispersion: the card value at ``path`` is drawn from ``dist``."""
+
+    path: str
+    dist: Distribution
+
+
+# --- the card --------------------------------------------------------------------------
+class Card(_Strict):
+    """A test card. See the module docstring and ``harness schema`` for the YAML format."""
+
+    name: Identifier
+    purpose: str = ""
+    initial: InitialConditions = Field(default_factory=InitialConditions)
+    sim_rate_hz: Annotated[int, Field(gt=0)] = 200
+    controller_rate_hz: Annotated[int, Field(gt=0)] = 100
+    duration_s: Positive
+    seed: Annotated[int, Field(ge=0)] = 0
+    controller: ControllerSettings = Field(default_factory=ControllerSettings)
+    command_gradients: CommandGradients = Field(default_factory=CommandGradients)
+    stick: StickInputs | None = None
+    rate_commands: RateCommands | None = None
+    faults: list[SurfaceFault] = Field(default_factory=list)
+    gyro_faults: list[GyroFault] = Field(default_factory=list)
+    disturbances: list[Disturbance] = Field(default_factory=list)
+    plant: PlantSettings = Field(default_factory=PlantSettings)
+    sensors: SensorSettings = Field(default_factory=SensorSettings)
+    criteria: list[Criterion] = Field(default_factory=list)
+    abort: AbortLimits = Field(default_factory=AbortLimits)
+    record: RecordSettings = Field(default_factory=RecordSettings)
+    dispersions: list[Dispersion] = Field(default_factory=list)
+
+    # --- cross-field validation ---------------------------------------------------------
+    @model_validator(mode="after")
+    def _rates(self) -> Card:
+        if self.sim_rate_hz % self.controller_rate_hz:
+            raise FieldProblem(
+                "sim_rate_hz",
+                f"{self.sim_rate_hz} is not a whole multiple of controller_rate_hz "
+                f"({self.controller_rate_hz})",
+            )
+        rate = self.record.rate_hz
+        if rate is not None and self.controller_rate_hz % rate:
+            raise FieldProblem(
+                "record.rate_hz",
+                f"{rate} does not divide controller_rate_hz ({self.controller_rate_hz})",
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _inputs(self) -> Card:
+        if self.stick is not None and self.rate_commands is not None:
+            raise ValueError("give either stick or rate_commands, not both")
+        if self.stick is not None:
+            t_s = self.frame_times_s(self.sim_rate_hz)
+            for channel in ("lateral", "longitudinal", "pedals"):
+                peak = float(np.max(np.abs(sample_signal(getattr(self.stick, channel), t_s))))
+                if peak > 1.0 + 1e-9:
+                    raise FieldProblem(
+                        f"stick.{channel}",
+                        f"reaches {peak:.3g}; stick inputs are normalized to -1..1 "
+                        f"(raise command_gradients instead)",
+                    )
+        return self
+
+    @model_validator(mode="after")
+    def _timeline(self) -> Card:
+        seen: set[str] = set()
+        entries = [
+            ("faults", self.faults),
+            ("gyro_faults", self.gyro_faults),
+            ("disturbances", self.disturbances),
+        ]
+        for group, items in entries:
+            for i, item in enumerate(items):
+                where = f"{group}.{i}"
+                if item.id in seen:
+                    raise FieldProblem(f"{where}.id", f"'{item.id}' is used twice")
+                seen.add(item.id)
+                if item.start_s >= self.duration_s:
+                    raise FieldProblem(
+                        f"{where}.start_s",
+                        f"{item.start_s} is not before duration_s ({self.duration_s})",
+                    )
+                if item.end_s is not None and item.end_s > self.duration_s:
+                    raise FieldProblem(
+                        f"{where}.end_s", f"{item.end_s} is after duration_s ({self.duration_s})"
+                    )
+        return self
+
+    @model_validator(mode="after")
+    def _criteria(self) -> Card:
+        names: set[str] = set()
+        ids = set(self.timeline_windows_s())
+        columns = {card_signal_name(c) for c in TELEMETRY_COLUMNS}
+        columns |= {card_signal_name(c) for c in self.record.extra_signals}
+        for i, crit in enumerate(self.criteria):
+            where = f"criteria.{i}"
+            if crit.name in names:
+                raise FieldProblem(f"{where}.name", f"'{crit.name}' is used twice")
+            names.add(crit.name)
+            for end in ("start_s", "end_s"):
+                ref: TimeRef = getattr(crit.window, end)
+                fault_id = ref.fault_id
+                if fault_id is not None and fault_id not in ids:
+                    known = ", ".join(sorted(ids)) or "none"
+                    raise FieldProblem(
+                        f"{where}.window.{end}",
+                        f"no fault with id '{fault_id}'"
+                        f"{_did_you_mean(fault_id, sorted(ids))} (ids: {known})",
+                    )
+            start_s, end_s = crit.window.resolve_s(self.duration_s, self.timeline_windows_s())
+            if isinstance(crit, Bound):
+                start_s += crit.settle_s
+            if start_s >= end_s:
+                raise FieldProblem(
+                    f"{where}.window",
+                    f"resolves to [{start_s:g}, {end_s:g}] s, which is empty "
+                    f"(duration_s {self.duration_s:g})",
+                )
+            if isinstance(crit, Bound) and crit.signal not in columns:
+                if crit.signal in TELEMETRY_COLUMNS or crit.signal in self.record.extra_signals:
+                    deg_name = card_signal_name(crit.signal)
+                    reason = f"is in radians: use '{deg_name}' (cards are in degrees)"
+                else:
+                    reason = "not a recorded signal" + _did_you_mean(crit.signal, sorted(columns))
+                raise FieldProblem(f"{where}.signal", f"'{crit.signal}' {reason}")
+        return self
+
+    @model_validator(mode="after")
+    def _dispersion_paths(self) -> Card:
+        if not self.dispersions:
+            return self
+        base = self.model_dump(by_alias=True)
+        base["dispersions"] = []
+        for i, disp in enumerate(self.dispersions):
+            for value in disp.dist.probe_values():
+                data = _deep_copy(base)
+                try:
+                    set_dotted_path(data, disp.path, value)
+                    Card.model_validate(data)
+                except KeyError as exc:
+                    raise FieldProblem(f"dispersions.{i}.path", exc.args[0]) from None
+                except ValidationError as exc:
+                    problems = describe_validation_error(exc, data)
+                    text = "; ".join(f"{p}: {r}" if p else r for p, r in problems)
+                    raise FieldProblem(
+                        f"dispersions.{i}", f"value {value!r} at '{disp.path}' fails: {text}"
+                    ) from None
+        return self
+
+    # --- helpers for the loop -----------------------------------------------------------
+    @property
+    def record_rate_hz(self) -> int:
+        """Recording rate, Hz (the controller rate unless the card sets one)."""
+        return self.record.rate_hz if self.record.rate_hz is not None else self.controller_rate_hz
+
+    def frame_times_s(self, rate_hz: float | None = None) -> np.ndarray:
+        """Times of the frames of a run at ``rate_hz`` (default: controller rate), [0, duration)."""
+        rate = float(rate_hz if rate_hz is not None else self.controller_rate_hz)
+        return np.arange(int(round(self.duration_s * rate))) / rate
+
+    def stick_inputs_norm(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(lateral, longitudinal, pedals)`` at ``t_s``; zeros when the card has no stick."""
+        t = np.asarray(t_s, dtype=np.float64)
+        if self.stick is None:
+            return np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)
+        s = self.stick
+        return (
+            sample_signal(s.lateral, t),
+            sample_signal(s.longitudinal, t),
+            sample_signal(s.pedals, t),
+        )
+
+    def rate_commands_radps(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Body-rate commands ``(p, q, r)`` in rad/s at the times ``t_s``.
+
+        From the stick shapes through the command gradients, or from the rate-command shapes
+        (deg/s) directly; zeros when the card has neither.
+        """
+        t = np.asarray(t_s, dtype=np.float64)
+        if self.rate_commands is not None:
+            rc = self.rate_commands
+            return (
+                np.deg2rad(sample_signal(rc.p_dps, t)),
+                np.deg2rad(sample_signal(rc.q_dps, t)),
+                np.deg2rad(sample_signal(rc.r_dps, t)),
+            )
+        return stick_to_rate_commands_radps(*self.stick_inputs_norm(t), self.command_gradients)
+
+    def disturbance_moments_lbsft(
+        self, t_s: np.ndarray, seed: int | None = None
+    ) -> dict[str, np.ndarray]:
+        """Total disturbance moment about each axis (``roll``, ``pitch``, ``yaw``), lbf*ft.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray
+            Times in seconds.
+        seed : int, optional
+            Run seed for noise disturbances (default: the card's seed).
+        """
+        t = np.asarray(t_s, dtype=np.float64)
+        run_seed = self.seed if seed is None else seed
+        out = {axis: np.zeros_like(t) for axis in AXES}
+        for dist in self.disturbances:
+            out[dist.axis] = out[dist.axis] + sample_signal(dist.to_shape(run_seed), t)
+        return out
+
+    def timeline_windows_s(self) -> dict[str, tuple[float, float]]:
+        """Scheduled ``(start_s, end_s)`` of every fault, gyro fault and disturbance by id
+        (an open end is the end of the run)."""
+        return {
+            item.id: (item.start_s, item.end_s if item.end_s is not None else self.duration_s)
+            for item in (*self.faults, *self.gyro_faults, *self.disturbances)
+        }
+
+
+def _deep_copy(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _deep_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_deep_copy(v) for v in value]
+    return value
+
+
+def schema_field_names() -> set[str]:
+    """Every field name used anywhere in the card schema (for "did you mean" hints)."""
+    names: set[str] = set()
+
+    def walk(node: Any) -> None:
+        if isinstance(node, dict):
+            props = node.get("properties")
+            if isinstance(props, dict):
+                names.update(props)
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(Card.model_json_schema())
+    return names

@@ -1,0 +1,35 @@
+# Paper Sec. VI.A style: right stabilator locked 10 deg below trim from 10 s to 50 s while the
+# pilot flies smoothed roll doublets. 25,000 ft, Mach 0.9.
+name: roll_doublet_stab_lock
+purpose: >-
+  Roll-rate tracking through a right-stabilator lock 10 deg below trim (10 s to 50 s);
+  angular-rate tracking error must stay below 1 deg/s after a 5 s convergence window.
+initial: {alt_ft: 25000, mach: 0.9, heading_deg: 0}
+duration_s: 60
+controller:
+  mode: di+sorbfn
+stick:
+  # 0.3 of full lateral stick = 30 deg/s roll-rate command at the default gradient.
+  # Edges are 0.5 s ramps so the reference model sees a continuous derivative.
+  lateral:
+    - {kind: doublet, start_s: 2, half_period_s: 3, amplitude: 0.3, rise_s: 0.5}
+    - {kind: doublet, start_s: 18, half_period_s: 3, amplitude: 0.3, rise_s: 0.5}
+    - {kind: doublet, start_s: 32, half_period_s: 3, amplitude: -0.3, rise_s: 0.5}
+    - {kind: doublet, start_s: 52, half_period_s: 3, amplitude: 0.3, rise_s: 0.5}
+faults:
+  - id: stab_lock
+    surface: stab_right
+    kind: lock
+    angle_deg: -10        # trailing edge 10 deg up from trim ("10 deg below trim")
+    relative_to: trim
+    start_s: 10
+    end_s: 50
+criteria:
+  - {name: roll_error_fault, kind: max_abs_error, axis: roll, limit_dps: 1.0,
+     window: &after_fault {start_s: {from: "fault:stab_lock", offset_s: 5},
+                           end_s: {from: "fault:stab_lock:end"}}}
+  - {name: pitch_error_fault, kind: max_abs_error, axis: pitch, limit_dps: 1.0,
+     window: *after_fault}
+  - {name: yaw_error_fault, kind: max_abs_error, axis: yaw, limit_dps: 1.0,
+     window: *after_fault}
+  - {name: roll_nodes, kind: max_node_count, axis: roll, limit: 15}

@@ -1,0 +1,224 @@
+"""Faults, disturbances and plant uncertainties, applied through the property tree.
+
+A card's timeline (surface faults, gyro faults, disturbances) becomes a
+:class:`FaultTimeline`: switch events at their start and end times, plus disturbance
+moments sampled at every control frame. Everything is written into JSBSim properties of the
+catalog; nothing reaches the plant around the tree.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness import properties as props
+from harness.cards import Card
+from harness.properties import SURFACES, Property
+
+#: Tolerance when comparing an event time with a frame time, s.
+_TIME_EPS_S = 1e-9
+
+Writer = Callable[[Property, float], None]
+Reader = Callable[[Property], float]
+
+
+@dataclass(frozen=True)
+class PropertyWrite:
+    """One property write of an event."""
+
+    prop: Property
+    value: float
+
+
+@dataclass(frozen=True)
+class TimelineEvent:
+    """Property writes that take effect at ``time_s``, with a text for logs and STATUSTEXT."""
+
+    time_s: float
+    text: str
+    writes: tuple[PropertyWrite, ...]
+
+
+def fault_surfaces(surface: str) -> tuple[str, ...]:
+    """Surfaces a fault names: one surface, or all of them for ``"all"``."""
+    return SURFACES if surface == "all" else (surface,)
+
+
+def surface_fault_writes(
+    kind: str,
+    surface: str,
+    *,
+    angle_rad: float = 0.0,
+    direction: int = 0,
+    effectiveness: float = 1.0,
+) -> tuple[PropertyWrite, ...]:
+    """Property writes that switch one surface fault on.
+
+    Parameters
+    ----------
+    kind : {"lock", "stuck", "float", "hardover", "loss"}
+        Fault kind.
+    surface : str
+        Surface name (from :data:`harness.properties.SURFACES`).
+    angle_rad : float
+        Absolute lock angle, for ``lock``.
+    direction : int
+        +1 upper or -1 lower limit, for ``hardover``.
+    effectiveness : float
+        Remaining effectiveness 0..1, for ``loss``.
+    """
+    s = props.surface[surface]
+    if kind == "lock":
+        return (PropertyWrite(s.fault_lock_angle_rad, angle_rad), PropertyWrite(s.fault_lock, 1.0))
+    if kind == "stuck":
+        return (PropertyWrite(s.fault_stuck, 1.0),)
+    if kind == "float":
+        return (PropertyWrite(s.fault_float, 1.0),)
+    if kind == "hardover":
+        return (PropertyWrite(s.fault_hardover, float(direction)),)
+    if kind == "loss":
+        return (PropertyWrite(s.fault_effectiveness, effectiveness),)
+    raise ValueError(f"unknown surface fault kind '{kind}'")
+
+
+def surface_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
+    """Property writes that clear every fault of one surface."""
+    s = props.surface[surface]
+    return (
+        PropertyWrite(s.fault_lock, 0.0),
+        PropertyWrite(s.fault_stuck, 0.0),
+        PropertyWrite(s.fault_float, 0.0),
+        PropertyWrite(s.fault_hardover, 0.0),
+        PropertyWrite(s.fault_effectiveness, 1.0),
+    )
+
+
+def gyro_clear_writes(gyro: str, base_bias_radps: float, base_noise_radps: float) -> tuple[
+    PropertyWrite, ...
+]:
+    """Property writes that return one rate gyro to its card's sensor settings."""
+    return (
+        PropertyWrite(props.gyro_fail_off[gyro], 0.0),
+        PropertyWrite(props.gyro_fail_stuck[gyro], 0.0),
+        PropertyWrite(props.gyro_bias_radps[gyro], base_bias_radps),
+        PropertyWrite(props.gyro_noise_radps[gyro], base_noise_radps),
+    )
+
+
+def _surface_fault_events(card: Card, trim_rad: dict[str, float]) -> list[TimelineEvent]:
+    events = []
+    for fault in card.faults:
+        on: list[PropertyWrite] = []
+        off: list[PropertyWrite] = []
+        for name in fault_surfaces(fault.surface):
+            if fault.kind == "lock":
+                base = trim_rad[name] if fault.relative_to == "trim" else 0.0
+                on += surface_fault_writes("lock", name, angle_rad=base + math.radians(fault.angle_deg))
+            elif fault.kind == "hardover":
+                on += surface_fault_writes("hardover", name, direction=fault.direction)
+            elif fault.kind == "loss":
+                on += surface_fault_writes("loss", name, effectiveness=fault.effectiveness)
+            else:
+                on += surface_fault_writes(fault.kind, name)
+            off += surface_clear_writes(name)
+        events.append(TimelineEvent(fault.start_s, f"fault {fault.id} on: {fault.surface} {fault.kind}", tuple(on)))
+        if fault.end_s is not None:
+            events.append(TimelineEvent(fault.end_s, f"fault {fault.id} off", tuple(off)))
+    return events
+
+
+def _gyro_fault_events(card: Card) -> list[TimelineEvent]:
+    events = []
+    for fault in card.gyro_faults:
+        g = fault.gyro
+        base_bias = math.radians(getattr(card.sensors.gyro_bias_dps, g))
+        base_noise = math.radians(getattr(card.sensors.gyro_noise_dps, g))
+        if fault.kind == "off":
+            on = (PropertyWrite(props.gyro_fail_off[g], 1.0),)
+        elif fault.kind == "stuck":
+            on = (PropertyWrite(props.gyro_fail_stuck[g], 1.0),)
+        elif fault.kind == "bias":
+            on = (PropertyWrite(props.gyro_bias_radps[g], base_bias + math.radians(fault.bias_dps)),)
+        else:
+            on = (PropertyWrite(props.gyro_noise_radps[g], math.radians(fault.noise_dps)),)
+        events.append(TimelineEvent(fault.start_s, f"fault {fault.id} on: gyro {g} {fault.kind}", on))
+        if fault.end_s is not None:
+            events.append(
+                TimelineEvent(fault.end_s, f"fault {fault.id} off", gyro_clear_writes(g, base_bias, base_noise))
+            )
+    return events
+
+
+def _disturbance_events(card: Card) -> list[TimelineEvent]:
+    events = []
+    for dist in card.disturbances:
+        events.append(TimelineEvent(dist.start_s, f"disturbance {dist.id} on: {dist.axis} {dist.shape}", ()))
+        if dist.end_s is not None:
+            events.append(TimelineEvent(dist.end_s, f"disturbance {dist.id} off", ()))
+    return events
+
+
+def initial_writes(card: Card) -> tuple[PropertyWrite, ...]:
+    """Writes that set a card's plant uncertainties and sensor settings before the run."""
+    writes = [
+        PropertyWrite(props.derivative_scale(key), scale)
+        for key, scale in card.plant.derivative_scales.items()
+    ]
+    for g in props.GYROS:
+        writes.append(PropertyWrite(props.gyro_noise_radps[g], math.radians(getattr(card.sensors.gyro_noise_dps, g))))
+        writes.append(PropertyWrite(props.gyro_bias_radps[g], math.radians(getattr(card.sensors.gyro_bias_dps, g))))
+    return tuple(writes)
+
+
+class FaultTimeline:
+    """A card's faults and disturbances as timed property writes.
+
+    Parameters
+    ----------
+    card : Card
+        The test card.
+    trim_rad : dict of str to float
+        Trim position of every surface, for trim-relative locks.
+    seed : int
+        Run seed, for noise disturbances.
+    """
+
+    def __init__(self, card: Card, trim_rad: dict[str, float], seed: int) -> None:
+        events = _surface_fault_events(card, trim_rad) + _gyro_fault_events(card)
+        events += _disturbance_events(card)
+        self.events: tuple[TimelineEvent, ...] = tuple(sorted(events, key=lambda e: e.time_s))
+        self._next = 0
+        frame_t_s = card.frame_times_s()
+        moments = card.disturbance_moments_lbsft(frame_t_s, seed=seed)
+        self._disturbance = {
+            axis: np.ascontiguousarray(moments[axis]) for axis in props.AXES if card.disturbances
+        }
+
+    def apply(self, frame: int, time_s: float, write: Writer) -> list[TimelineEvent]:
+        """Apply the events due at ``time_s`` and the disturbance moments of ``frame``.
+
+        Returns
+        -------
+        list of TimelineEvent
+            The events that took effect in this frame.
+        """
+        due = []
+        while self._next < len(self.events) and self.events[self._next].time_s <= time_s + _TIME_EPS_S:
+            event = self.events[self._next]
+            for w in event.writes:
+                write(w.prop, w.value)
+            due.append(event)
+            self._next += 1
+        for axis, moment in self._disturbance.items():
+            if frame < moment.shape[0]:
+                write(props.disturbance_lbsft[axis], float(moment[frame]))
+        return due
+
+
+def apply_writes(writes: Iterable[PropertyWrite], write: Writer) -> None:
+    """Apply property writes in order."""
+    for w in writes:
+        write(w.prop, w.value)

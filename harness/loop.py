@@ -1,0 +1,233 @@
+"""The closed loop: JSBSim at its rate, the controller at its rate, the property tree between.
+
+One control frame::
+
+    card shapes (or live sticks) -> rate commands -> property tree
+    sensor properties -> Measurements -> Controller.step -> surface commands -> property tree
+    controller internals -> property tree; fault timeline -> property tree
+    JSBSim steps sim_rate / controller_rate times; recorder samples the tree
+
+The loop reads sensor outputs (not truth) for the controller, and truth for the recorder
+and the abort checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from adaptive.controller import Controller, ControllerConfig
+from adaptive.types import Measurements, RateCommand
+from harness import properties as props
+from harness.cards import Card, stick_to_rate_commands_radps
+from harness.cards.schema import TELEMETRY_COLUMNS
+from harness.faults import FaultTimeline, apply_writes, initial_writes
+from harness.onboard import onboard_model
+from harness.properties import AXES, CONTROLLED_SURFACES, SURFACES, Property
+from harness.record import Recorder
+from harness.sim import Simulation
+
+
+class ConfigError(ValueError):
+    """A card asks for a controller setting that does not exist or is out of range."""
+
+
+def controller_config(card: Card) -> ControllerConfig:
+    """The controller configuration a card asks for.
+
+    Raises
+    ------
+    ConfigError
+        If a parameter name is unknown or its value is rejected.
+    """
+    settings = card.controller
+    fields = {f.name: f for f in dataclasses.fields(ControllerConfig)}
+    overrides: dict[str, object] = {}
+    for name, value in settings.params.items():
+        if name not in fields or name in ("mode", "dt_s", "onboard_scales"):
+            known = ", ".join(sorted(n for n in fields if n not in ("mode", "dt_s", "onboard_scales")))
+            raise ConfigError(f"controller.params: unknown parameter '{name}' (known: {known})")
+        overrides[name] = value
+    try:
+        return ControllerConfig(
+            mode=settings.mode,
+            dt_s=1.0 / card.controller_rate_hz,
+            onboard_scales=dict(settings.onboard_model_scales),
+            **overrides,
+        )
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"controller.params: {exc}") from None
+
+
+def _telemetry_columns(card: Card) -> tuple[str, ...]:
+    return TELEMETRY_COLUMNS + tuple(card.record.extra_signals)
+
+
+class ClosedLoop:
+    """A card's aircraft, controller and timeline, advanced one control frame at a time.
+
+    Parameters
+    ----------
+    card : Card
+        The test card.
+    seed : int, optional
+        Run seed (sensor noise, noise disturbances); the card's own seed when omitted.
+    live : bool
+        When True the pilot's rate commands come from the stick properties of the tree
+        (written by MAVLink MANUAL_CONTROL) instead of the card's shapes.
+    """
+
+    def __init__(self, card: Card, *, seed: int | None = None, live: bool = False) -> None:
+        self.card = card
+        self.seed = card.seed if seed is None else seed
+        self.live = live
+        self.frame_dt_s = 1.0 / card.controller_rate_hz
+        self.steps_per_frame = card.sim_rate_hz // card.controller_rate_hz
+        self.record_every = card.controller_rate_hz // card.record_rate_hz
+        self.frame_count = int(round(card.duration_s * card.controller_rate_hz))
+        self.frame = 0
+        self.events: list[tuple[float, str]] = []
+        self.abort_reason: str | None = None
+
+        self.sim = Simulation(dt_s=1.0 / card.sim_rate_hz, seed=self.seed)
+        ic = card.initial
+        self.sim.initialize(alt_ft=ic.alt_ft, mach=ic.mach, psi_deg=ic.heading_deg)
+        apply_writes(initial_writes(card), self.sim.set)
+        self.trim = self.sim.trim()
+        self.model = onboard_model()
+        self.controller = Controller(self.model, controller_config(card))
+        self.timeline = FaultTimeline(card, self.trim.surface_pos_rad, self.seed)
+
+        t_s = card.frame_times_s()
+        self._cmd_radps = np.stack(card.rate_commands_radps(t_s), axis=1)
+        self._stick_norm = np.stack(card.stick_inputs_norm(t_s), axis=1)
+        self.recorder = Recorder(_telemetry_columns(card), self.frame_count // self.record_every + 1)
+        self._bind_nodes()
+
+    # --- property access ----------------------------------------------------------------
+    def read(self, prop: Property) -> float:
+        """Value of a property."""
+        return self.sim.get(prop)
+
+    def write(self, prop: Property, value: float) -> None:
+        """Set a property."""
+        self.sim.set(prop, value)
+
+    @property
+    def time_s(self) -> float:
+        """Time of the next control frame, s."""
+        return self.frame * self.frame_dt_s
+
+    @property
+    def done(self) -> bool:
+        """Whether the card's duration is flown or the run aborted."""
+        return self.abort_reason is not None or self.frame >= self.frame_count
+
+    def _bind_nodes(self) -> None:
+        node = self.sim.node
+        self._sensor_nodes = [node(props.sensor[k]) for k in ("p", "q", "r", "alpha", "beta")]
+        self._air_nodes = [node(props.vtrue_fps), node(props.qbar_psf), node(props.mach)]
+        self._pos_nodes = [node(props.surface[s].pos_rad) for s in SURFACES]
+        self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
+        self._all_cmd_nodes = [node(props.surface[s].cmd_rad) for s in SURFACES]
+        self._rate_cmd_nodes = [node(props.rate_cmd_radps[a]) for a in AXES]
+        self._stick_nodes = [node(props.lat_stick_norm), node(props.lon_stick_norm), node(props.pedal_norm)]
+        internals = [props.adaptive_axis[a] for a in AXES]
+        self._internal_nodes = [
+            [node(i.ref_radps), node(i.error_radps), node(i.hedge_radps2), node(i.net_out_radps2), node(i.node_count)]
+            for i in internals
+        ]
+        truth = (props.p_radps, props.q_radps, props.r_radps, props.alpha_rad, props.beta_rad,
+                 props.phi_rad, props.theta_rad, props.psi_rad, props.alt_ft, props.mach,
+                 props.vtrue_fps, props.qbar_psf, props.nz_g)  # fmt: skip
+        self._truth_nodes = [node(p) for p in truth]
+        self._extra_nodes = [node(getattr(props, name)) for name in self.card.record.extra_signals]
+
+    # --- one frame ----------------------------------------------------------------------
+    def _rate_command(self) -> RateCommand:
+        if self.live:
+            lat, lon, ped = (n.get_double_value() for n in self._stick_nodes)
+            p, q, r = (float(v) for v in stick_to_rate_commands_radps(lat, lon, ped, self.card.command_gradients))
+        else:
+            k = min(self.frame, self.frame_count - 1)
+            p, q, r = (float(v) for v in self._cmd_radps[k])
+            for n, v in zip(self._stick_nodes, self._stick_norm[k], strict=True):
+                n.set_double_value(float(v))
+        for n, v in zip(self._rate_cmd_nodes, (p, q, r), strict=True):
+            n.set_double_value(v)
+        return RateCommand(p, q, r)
+
+    def _measurements(self) -> Measurements:
+        p, q, r, alpha, beta = (n.get_double_value() for n in self._sensor_nodes)
+        vt, qbar, mach = (n.get_double_value() for n in self._air_nodes)
+        return Measurements(
+            time_s=self.time_s, p_radps=p, q_radps=q, r_radps=r, alpha_rad=alpha, beta_rad=beta,
+            vtrue_fps=vt, qbar_psf=qbar, mach=mach,
+            surface_pos_rad=tuple(n.get_double_value() for n in self._pos_nodes),
+        )  # fmt: skip
+
+    def step_frame(self) -> None:
+        """Advance one control frame (no-op once the run is done)."""
+        if self.done:
+            return
+        t_s = self.time_s
+        for event in self.timeline.apply(self.frame, t_s, self.sim.set):
+            self.events.append((t_s, event.text))
+        cmd = self._rate_command()
+        out = self.controller.step(self._measurements(), cmd)
+        for n, v in zip(self._cmd_nodes, out.surface_cmd_rad, strict=True):
+            n.set_double_value(v)
+        for axis_nodes, values in zip(
+            self._internal_nodes,
+            zip(out.ref_radps, out.error_radps, out.hedge_radps2, out.net_out_radps2, out.node_count, strict=True),
+            strict=True,
+        ):
+            for n, v in zip(axis_nodes, values, strict=True):
+                n.set_double_value(float(v))
+        if self.frame % self.record_every == 0:
+            self._record(t_s, cmd, out)
+        self.sim.step(self.steps_per_frame)
+        self.frame += 1
+        self._check_limits()
+
+    def _record(self, t_s: float, cmd: RateCommand, out) -> None:
+        truth = [n.get_double_value() for n in self._truth_nodes]
+        row = [t_s, *truth, cmd.p_radps, cmd.q_radps, cmd.r_radps, *out.ref_radps, *out.error_radps]
+        for a in range(3):
+            row += [out.hedge_radps2[a], out.net_out_radps2[a], float(out.node_count[a])]
+        for cmd_node, pos_node in zip(self._all_cmd_nodes, self._pos_nodes, strict=True):
+            row += [cmd_node.get_double_value(), pos_node.get_double_value()]
+        row.append(1.0 if out.saturated else 0.0)
+        row += [n.get_double_value() for n in self._extra_nodes]
+        self.recorder.append(row)
+
+    def _check_limits(self) -> None:
+        p, q, r, alpha, beta, phi, theta, psi, alt, mach, vt, qbar, nz = (
+            n.get_double_value() for n in self._truth_nodes
+        )
+        lim = self.card.abort
+        values = (p, q, r, alpha, beta, phi, theta, alt, vt, nz)
+        reason = None
+        if not all(math.isfinite(v) for v in values):
+            reason = "state is not finite (NaN or infinite)"
+        elif not lim.alpha_min_deg <= math.degrees(alpha) <= lim.alpha_max_deg:
+            reason = f"alpha {math.degrees(alpha):.1f} deg outside [{lim.alpha_min_deg}, {lim.alpha_max_deg}]"
+        elif not lim.nz_min_g <= nz <= lim.nz_max_g:
+            reason = f"load factor {nz:.2f} g outside [{lim.nz_min_g}, {lim.nz_max_g}]"
+        elif max(abs(p), abs(q), abs(r)) > math.radians(lim.rate_max_dps):
+            worst = math.degrees(max(abs(p), abs(q), abs(r)))
+            reason = f"body rate {worst:.0f} deg/s above {lim.rate_max_dps}"
+        elif not lim.alt_min_ft <= alt <= lim.alt_max_ft:
+            reason = f"altitude {alt:.0f} ft outside [{lim.alt_min_ft}, {lim.alt_max_ft}]"
+        elif vt < lim.vtrue_min_fps:
+            reason = f"airspeed {vt:.0f} ft/s below {lim.vtrue_min_fps}"
+        if reason is not None:
+            self.abort_reason = reason
+            self.events.append((self.time_s, f"ABORTED: {reason}"))
+
+    def run(self) -> None:
+        """Fly the rest of the card."""
+        while not self.done:
+            self.step_frame()

@@ -1,0 +1,69 @@
+"""Telemetry recorder: fixed columns, preallocated rows, written as Parquet.
+
+The recorder keeps one float64 row per recorded frame in a preallocated array and writes
+the rows recorded so far to ``telemetry.parquet``, so a run that stops halfway (abort,
+exception, Ctrl-C) still leaves a readable file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+TELEMETRY_FILE = "telemetry.parquet"
+
+
+class Recorder:
+    """Rows of named float64 columns.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        Column names, units in the names (``p_radps``, ``alt_ft``).
+    capacity : int
+        Rows to preallocate; the buffer grows if more are recorded.
+    """
+
+    def __init__(self, columns: Sequence[str], capacity: int) -> None:
+        if len(set(columns)) != len(columns):
+            raise ValueError("duplicate telemetry column names")
+        self.columns: tuple[str, ...] = tuple(columns)
+        self._rows = np.zeros((max(int(capacity), 1), len(self.columns)))
+        self.count = 0
+
+    def append(self, row: Sequence[float]) -> None:
+        """Record one row, values in the order of :attr:`columns`."""
+        if self.count == self._rows.shape[0]:
+            self._rows = np.concatenate([self._rows, np.zeros_like(self._rows)])
+        self._rows[self.count] = row
+        self.count += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The recorded rows as a mapping of column name to array (copies)."""
+        data = self._rows[: self.count]
+        return {name: data[:, i].copy() for i, name in enumerate(self.columns)}
+
+    def write(self, path: Path) -> Path:
+        """Write the rows recorded so far to a Parquet file and return its path."""
+        return write_telemetry(path, self.arrays())
+
+
+def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
+    """Write named columns to a Parquet file (atomically: temp file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table = pa.table({name: pa.array(np.asarray(v, dtype=np.float64)) for name, v in arrays.items()})
+    tmp = path.with_suffix(path.suffix + ".part")
+    pq.write_table(table, tmp, compression="zstd")
+    tmp.replace(path)
+    return path
+
+
+def read_telemetry(path: Path) -> dict[str, np.ndarray]:
+    """Read a telemetry Parquet file into a mapping of column name to float64 array."""
+    table = pq.read_table(Path(path))
+    return {name: table.column(name).to_numpy() for name in table.column_names}
