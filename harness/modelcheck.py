@@ -1,0 +1,462 @@
+"""``harness model``: check the JSBSim NF-15B against the derivative table it was built from.
+
+Two independent computations are compared:
+
+- **table**: a small reference model written here from the derivative table alone (linear
+  aerodynamics, rigid-body equations, flat non-rotating earth, constant thrust);
+- **measured**: the generated JSBSim model, perturbed about its own trim by central
+  differences (body-axis aerodynamic forces and moments with respect to p, q, r, alpha, beta
+  and each surface), and ``jsbsim.FGLinearization`` for the modes.
+
+Modes are compared with the surfaces held (stick fixed, canards held at their trim
+deflection) on both sides; the canard schedule's quasi-static effect is reported separately.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import jsbsim
+import numpy as np
+
+from aircraft.table import BASE_KEYS, SURFACES, DerivativeTable, load_table
+from harness import properties as P
+from harness.sim import Simulation, TrimResult
+
+G_FPS2 = 32.174
+#: Derivative outputs: body-axis aerodynamic forces (lbf) and moments (lbf*ft).
+OUTPUTS: tuple[str, ...] = ("X", "Y", "Z", "L", "M", "N")
+_OUTPUT_PROPS = (P.x_aero_lbs, P.y_aero_lbs, P.z_aero_lbs, P.l_aero_lbsft, P.m_aero_lbsft,
+                 P.n_aero_lbsft)
+#: Derivative inputs: states then surfaces.
+STATE_INPUTS: tuple[str, ...] = ("p", "q", "r", "alpha", "beta")
+INPUTS: tuple[str, ...] = STATE_INPUTS + SURFACES
+_STEP = {"p": 0.01, "q": 0.01, "r": 0.01, "alpha": 0.002, "beta": 0.002}
+_SURFACE_STEP_RAD = 0.01
+#: Relative tolerance of a derivative, and the absolute floor as a coefficient (per rad).
+REL_TOL = 0.02
+FLOOR_COEFF = 1e-4
+
+
+# --- the table's reference model ------------------------------------------------------------
+@dataclass(frozen=True)
+class AeroState:
+    """Aerodynamic state for the reference model (rad, rad/s, psf, ft/s)."""
+
+    alpha: float
+    beta: float
+    p: float
+    q: float
+    r: float
+    adot: float
+    qbar_psf: float
+    vt_fps: float
+    surfaces: Mapping[str, float]
+
+
+def table_coefficients(t: DerivativeTable, s: AeroState) -> dict[str, float]:
+    """CL, CD, CY (wind axes) and Cl, Cm, Cn (body axes) from the derivative table."""
+    b = t.base
+    bi2v = t.span_ft / (2.0 * s.vt_fps)
+    ci2v = t.chord_ft / (2.0 * s.vt_fps)
+    c = {
+        "CL": b["CL0"] + b["CLa"] * s.alpha + b["CLq"] * ci2v * s.q + b["CLadot"] * ci2v * s.adot,
+        "CD": b["CD0"] + b["CDa"] * s.alpha,
+        "CY": b["CY0"] + b["CYb"] * s.beta + b["CYp"] * bi2v * s.p + b["CYr"] * bi2v * s.r,
+        "Cl": b["Cl0"] + b["Clb"] * s.beta + b["Clp"] * bi2v * s.p + b["Clr"] * bi2v * s.r,
+        "Cm": b["Cm0"] + b["Cma"] * s.alpha + b["Cmq"] * ci2v * s.q
+        + b["Cmadot"] * ci2v * s.adot,
+        "Cn": b["Cn0"] + b["Cnb"] * s.beta + b["Cnp"] * bi2v * s.p + b["Cnr"] * bi2v * s.r,
+    }
+    for surf in SURFACES:
+        for coeff in c:
+            c[coeff] += t.surface[surf][coeff] * s.surfaces[surf]
+    return c
+
+
+def table_forces_moments(t: DerivativeTable, s: AeroState) -> np.ndarray:
+    """Body-axis aerodynamic X, Y, Z (lbf) and L, M, N (lbf*ft) from the table."""
+    c = table_coefficients(t, s)
+    qs = s.qbar_psf * t.wing_area_ft2
+    ca, sa, cb, sb = math.cos(s.alpha), math.sin(s.alpha), math.cos(s.beta), math.sin(s.beta)
+    tw2b = np.array([[ca * cb, -ca * sb, -sa], [sb, cb, 0.0], [sa * cb, -sa * sb, ca]])
+    f_wind = qs * np.array([-c["CD"], c["CY"], -c["CL"]])
+    f_body = tw2b @ f_wind
+    m_body = qs * np.array([t.span_ft * c["Cl"], t.chord_ft * c["Cm"], t.span_ft * c["Cn"]])
+    return np.concatenate([f_body, m_body])
+
+
+def _trim_aero_state(trim: TrimResult) -> AeroState:
+    return AeroState(trim.alpha_rad, 0.0, 0.0, 0.0, 0.0, 0.0, trim.qbar_psf, trim.vtrue_fps,
+                     dict(trim.surface_pos_rad))
+
+
+def table_derivatives(t: DerivativeTable, trim: TrimResult) -> dict[tuple[str, str], float]:
+    """Dimensional derivatives d(output)/d(input) computed from the table at the trim state."""
+    base = _trim_aero_state(trim)
+    out: dict[tuple[str, str], float] = {}
+    for inp in INPUTS:
+        h = _STEP.get(inp, _SURFACE_STEP_RAD)
+        plus = table_forces_moments(t, _perturbed(base, inp, h))
+        minus = table_forces_moments(t, _perturbed(base, inp, -h))
+        d = (plus - minus) / (2.0 * h)
+        for i, o in enumerate(OUTPUTS):
+            out[(o, inp)] = float(d[i])
+    return out
+
+
+def _perturbed(s: AeroState, inp: str, h: float) -> AeroState:
+    if inp in STATE_INPUTS:
+        values = {"p": s.p, "q": s.q, "r": s.r, "alpha": s.alpha, "beta": s.beta}
+        values[inp] += h
+        return AeroState(values["alpha"], values["beta"], values["p"], values["q"], values["r"],
+                         s.adot, s.qbar_psf, s.vt_fps, s.surfaces)
+    surfaces = dict(s.surfaces)
+    surfaces[inp] += h
+    return AeroState(s.alpha, s.beta, s.p, s.q, s.r, s.adot, s.qbar_psf, s.vt_fps, surfaces)
+
+
+def derivative_floor(t: DerivativeTable, trim: TrimResult, output: str, inp: str) -> float:
+    """Absolute tolerance floor: a coefficient of FLOOR_COEFF per rad, made dimensional."""
+    qs = trim.qbar_psf * t.wing_area_ft2
+    ref = {"X": 1.0, "Y": 1.0, "Z": 1.0, "L": t.span_ft, "M": t.chord_ft, "N": t.span_ft}[output]
+    rate = {"p": t.span_ft, "r": t.span_ft, "q": t.chord_ft}.get(inp)
+    scale = rate / (2.0 * trim.vtrue_fps) if rate is not None else 1.0
+    return FLOOR_COEFF * qs * ref * scale
+
+
+# --- measurement on the JSBSim model -----------------------------------------------------
+_IC_ORDER = ("ic/h-sl-ft", "ic/lat-geod-rad", "ic/long-gc-rad", "ic/psi-true-rad", "ic/phi-rad",
+             "ic/theta-rad", "ic/vt-fps", "ic/alpha-rad", "ic/beta-rad", "ic/p-rad_sec",
+             "ic/q-rad_sec", "ic/r-rad_sec")
+
+
+def _current_state(sim: Simulation) -> dict[str, float]:
+    return {
+        "ic/h-sl-ft": sim.get(P.alt_ft),
+        "ic/lat-geod-rad": sim.get("position/lat-geod-rad"),
+        "ic/long-gc-rad": sim.get("position/long-gc-rad"),
+        "ic/psi-true-rad": sim.get(P.psi_rad),
+        "ic/phi-rad": sim.get(P.phi_rad),
+        "ic/theta-rad": sim.get(P.theta_rad),
+        "ic/vt-fps": sim.get(P.vtrue_fps),
+        "ic/alpha-rad": sim.get(P.alpha_rad),
+        "ic/beta-rad": sim.get(P.beta_rad),
+        "ic/p-rad_sec": 0.0,
+        "ic/q-rad_sec": 0.0,
+        "ic/r-rad_sec": 0.0,
+    }
+
+
+def _evaluate(sim: Simulation, state: Mapping[str, float]) -> np.ndarray:
+    for key in _IC_ORDER:
+        sim.set(key, state[key])
+    sim.fdm.run_ic()
+    return np.array([sim.get(p) for p in _OUTPUT_PROPS])
+
+
+def measure_derivatives(sim: Simulation) -> dict[tuple[str, str], float]:
+    """Dimensional derivatives of the JSBSim model about its current (trimmed) state.
+
+    Each surface is held with its ``fault/stuck`` hook; a state input is perturbed through
+    the initial conditions (``run_ic``) with the alpha-dot terms scaled to zero (partial
+    derivatives at fixed alpha-dot, as in the table); a surface is perturbed with its
+    ``fault/lock`` hook and the derivative is taken against its actual measured position.
+    The flight state is destroyed: use a freshly trimmed :class:`Simulation`.
+    """
+    base = _current_state(sim)
+    for s in SURFACES:
+        sim.set(P.surface[s].fault_stuck, 1.0)
+    adot_keys = [k for k in BASE_KEYS if k.endswith("adot")]
+    for k in adot_keys:
+        sim.set(P.derivative_scale(k), 0.0)
+    out: dict[tuple[str, str], float] = {}
+    ic_key = {"p": "ic/p-rad_sec", "q": "ic/q-rad_sec", "r": "ic/r-rad_sec",
+              "alpha": "ic/alpha-rad", "beta": "ic/beta-rad"}
+    for inp in STATE_INPUTS:
+        h = _STEP[inp]
+        plus = _evaluate(sim, {**base, ic_key[inp]: base[ic_key[inp]] + h})
+        minus = _evaluate(sim, {**base, ic_key[inp]: base[ic_key[inp]] - h})
+        for i, o in enumerate(OUTPUTS):
+            out[(o, inp)] = float((plus[i] - minus[i]) / (2.0 * h))
+    for s in SURFACES:
+        sp = P.surface[s]
+        trim_pos = sim.get(sp.pos_rad)
+        results = []
+        for sign in (1.0, -1.0):
+            sim.set(sp.fault_lock_angle_rad, trim_pos + sign * _SURFACE_STEP_RAD)
+            sim.set(sp.fault_lock, 1.0)
+            sim.set(sp.fault_stuck, 0.0)
+            for _ in range(3):
+                f = _evaluate(sim, base)
+            results.append((sim.get(sp.pos_rad), f))
+            # back to trim before the other side / next surface
+            sim.set(sp.fault_lock_angle_rad, trim_pos)
+            for _ in range(200):
+                _evaluate(sim, base)
+                if abs(sim.get(sp.pos_rad) - trim_pos) < 1e-12:
+                    break
+            sim.set(sp.fault_stuck, 1.0)
+            sim.set(sp.fault_lock, 0.0)
+        (pos_p, f_p), (pos_m, f_m) = results
+        for i, o in enumerate(OUTPUTS):
+            out[(o, s)] = float((f_p[i] - f_m[i]) / (pos_p - pos_m))
+    for k in adot_keys:
+        sim.set(P.derivative_scale(k), 1.0)
+    return out
+
+
+@dataclass(frozen=True)
+class DerivativeCheck:
+    """One dimensional derivative: table value, measured value, error and verdict."""
+
+    output: str
+    input: str
+    table: float
+    measured: float
+    tolerance: float
+
+    @property
+    def name(self) -> str:
+        return f"d{self.output}/d{self.input}"
+
+    @property
+    def error_pct(self) -> float:
+        """Relative error in percent (nan when the table value is zero)."""
+        if self.table == 0.0:
+            return math.nan
+        return 100.0 * (self.measured - self.table) / abs(self.table)
+
+    @property
+    def passed(self) -> bool:
+        return abs(self.measured - self.table) <= self.tolerance
+
+
+def compare_derivatives(t: DerivativeTable, trim: TrimResult,
+                        measured: Mapping[tuple[str, str], float]) -> list[DerivativeCheck]:
+    """Table-versus-measured checks of every output/input pair."""
+    expected = table_derivatives(t, trim)
+    checks = []
+    for inp in INPUTS:
+        for o in OUTPUTS:
+            e = expected[(o, inp)]
+            tol = max(REL_TOL * abs(e), derivative_floor(t, trim, o, inp))
+            checks.append(DerivativeCheck(o, inp, e, measured[(o, inp)], tol))
+    return checks
+
+
+# --- modes -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Modes:
+    """Short-period, Dutch-roll and roll-subsidence (and spiral) characteristics."""
+
+    short_period_wn_radps: float
+    short_period_zeta: float
+    dutch_roll_wn_radps: float
+    dutch_roll_zeta: float
+    roll_tau_s: float
+    spiral_eig_per_s: float
+
+
+#: Mode tolerances: relative on frequencies and time constants, absolute on damping ratios.
+MODE_REL_TOL = 0.02
+ZETA_ABS_TOL = 0.01
+MODE_ROWS: tuple[tuple[str, str], ...] = (
+    ("short period wn (rad/s)", "short_period_wn_radps"),
+    ("short period damping", "short_period_zeta"),
+    ("Dutch roll wn (rad/s)", "dutch_roll_wn_radps"),
+    ("Dutch roll damping", "dutch_roll_zeta"),
+    ("roll subsidence tau (s)", "roll_tau_s"),
+    ("spiral eigenvalue (1/s)", "spiral_eig_per_s"),
+)
+
+
+def modes_agree(predicted: Modes, measured: Modes) -> dict[str, bool]:
+    """Per checked mode quantity: does the JSBSim value match the table's prediction?"""
+    out = {}
+    for _, attr in MODE_ROWS:
+        if attr == "spiral_eig_per_s":
+            continue  # reported only: the spiral mode is too slow to check at 2 %
+        a, b = getattr(predicted, attr), getattr(measured, attr)
+        if attr.endswith("zeta"):
+            out[attr] = abs(a - b) <= ZETA_ABS_TOL
+        else:
+            out[attr] = abs(a - b) <= MODE_REL_TOL * abs(a)
+    return out
+
+
+def _modes_from(lon_eigs: np.ndarray, lat_eigs: np.ndarray) -> Modes:
+    def pair(eigs: np.ndarray) -> complex:
+        cplx = [e for e in eigs if e.imag > 1e-6]
+        if not cplx:
+            raise ValueError(f"no oscillatory mode among {eigs}")
+        return max(cplx, key=abs)
+
+    sp = pair(lon_eigs)
+    dr = pair(lat_eigs)
+    reals = sorted((e.real for e in lat_eigs if abs(e.imag) <= 1e-6), key=abs)
+    roll = reals[-1]
+    spiral = reals[0] if len(reals) > 1 else math.nan
+    return Modes(abs(sp), -sp.real / abs(sp), abs(dr), -dr.real / abs(dr), -1.0 / roll, spiral)
+
+
+def jsbsim_modes(sim: Simulation) -> Modes:
+    """Modes of the JSBSim model from ``jsbsim.FGLinearization`` with surfaces held."""
+    for s in SURFACES:
+        sim.set(P.surface[s].fault_stuck, 1.0)
+    lin = jsbsim.FGLinearization(sim.fdm)
+    names = list(lin.x_names)
+    a = np.asarray(lin.system_matrix)
+    lon = [names.index(n) for n in ("Vt", "Alpha", "Theta", "Q")]
+    lat = [names.index(n) for n in ("Beta", "Phi", "P", "R")]
+    for s in SURFACES:
+        sim.set(P.surface[s].fault_stuck, 0.0)
+    return _modes_from(np.linalg.eigvals(a[np.ix_(lon, lon)]),
+                       np.linalg.eigvals(a[np.ix_(lat, lat)]))
+
+
+def _table_state_derivative(t: DerivativeTable, trim: TrimResult, x: np.ndarray,
+                            thrust_lbs: float, rho: float, canard_gain: float) -> np.ndarray:
+    """Rigid-body equations (flat earth) with the table's aerodynamics; x = u v w p q r phi th."""
+    u, v, w, p, q, r, phi, th = x
+    m = t.weight_lbs / G_FPS2
+    vt = math.sqrt(u * u + v * v + w * w)
+    alpha, beta = math.atan2(w, u), math.asin(v / vt)
+    qbar = 0.5 * rho * vt * vt
+    surfaces = dict(trim.surface_pos_rad)
+    for c in ("canard_left", "canard_right"):
+        surfaces[c] += canard_gain * (alpha - trim.alpha_rad)
+    grav = G_FPS2 * np.array([-math.sin(th), math.sin(phi) * math.cos(th),
+                              math.cos(phi) * math.cos(th)])
+    inertia = np.array([[t.ixx_slugft2, 0.0, -t.ixz_slugft2], [0.0, t.iyy_slugft2, 0.0],
+                        [-t.ixz_slugft2, 0.0, t.izz_slugft2]])
+    omega = np.array([p, q, r])
+    adot = 0.0
+    for _ in range(4):  # alpha-dot enters the aerodynamics: fixed-point on a linear term
+        fm = table_forces_moments(t, AeroState(alpha, beta, p, q, r, adot, qbar, vt, surfaces))
+        acc = fm[:3] / m + grav + np.array([thrust_lbs / m, 0.0, 0.0])
+        udot = acc[0] + r * v - q * w
+        wdot = acc[2] + q * u - p * v
+        adot = (u * wdot - w * udot) / (u * u + w * w)
+    vdot = acc[1] + p * w - r * u
+    wdot_body = np.linalg.solve(inertia, fm[3:] - np.cross(omega, inertia @ omega))
+    phidot = p + math.tan(th) * (q * math.sin(phi) + r * math.cos(phi))
+    thdot = q * math.cos(phi) - r * math.sin(phi)
+    return np.array([udot, vdot, wdot, *wdot_body, phidot, thdot])
+
+
+def table_modes(t: DerivativeTable, trim: TrimResult, *, canard_schedule: bool = False) -> Modes:
+    """Modes predicted from the table by a small linear model about the JSBSim trim state.
+
+    Parameters
+    ----------
+    canard_schedule : bool
+        Include the canard schedule quasi-statically (canard follows gain*alpha at once);
+        by default the canards are held like the other surfaces.
+    """
+    rho = 2.0 * trim.qbar_psf / trim.vtrue_fps**2
+    alpha = trim.alpha_rad
+    x0 = np.array([trim.vtrue_fps * math.cos(alpha), 0.0, trim.vtrue_fps * math.sin(alpha),
+                   0.0, 0.0, 0.0, 0.0, trim.theta_rad])
+    gain = t.canard_gain_at(trim.mach) if canard_schedule else 0.0
+    # thrust that balances the x equation at trim (level flight)
+    f0 = _table_state_derivative(t, trim, x0, 0.0, rho, gain)
+    thrust = -f0[0] * t.weight_lbs / G_FPS2
+    n = len(x0)
+    a = np.zeros((n, n))
+    for j in range(n):
+        h = 1e-4 * max(1.0, abs(x0[j]))
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        a[:, j] = (_table_state_derivative(t, trim, xp, thrust, rho, gain)
+                   - _table_state_derivative(t, trim, xm, thrust, rho, gain)) / (2 * h)
+    lon = [0, 2, 4, 7]
+    lat = [1, 3, 5, 6]
+    return _modes_from(np.linalg.eigvals(a[np.ix_(lon, lon)]),
+                       np.linalg.eigvals(a[np.ix_(lat, lat)]))
+
+
+# --- command -------------------------------------------------------------------------------
+def _fmt(x: float) -> str:
+    return f"{x:14.5g}"
+
+
+def report(*, all_pairs: bool = False) -> tuple[str, bool]:
+    """Build the text report; returns (text, every check passed)."""
+    table = load_table()
+    sim = Simulation()
+    sim.initialize(alt_ft=table.alt_ft, mach=table.mach)
+    trim = sim.trim()
+    modes_js = jsbsim_modes(sim)
+    checks = compare_derivatives(table, trim, measure_derivatives(sim))
+    lines = [
+        f"NF-15B model check: {table.path}",
+        f"trim at {trim.alt_ft:.0f} ft, Mach {trim.mach:.3f}, qbar {trim.qbar_psf:.1f} psf: "
+        f"alpha {math.degrees(trim.alpha_rad):.3f} deg, stabilator "
+        f"{math.degrees(trim.stab_rad):.3f} deg (TED positive), throttle {trim.throttle_norm:.3f}, "
+        f"canards {math.degrees(trim.surface_pos_rad['canard_left']):.3f} deg",
+        "",
+        f"{'derivative':<24}{'table':>14}{'measured':>14}{'error %':>10}  ok",
+    ]
+    worst = 0.0
+    for c in checks:
+        if not all_pairs and c.table == 0.0 and c.passed:
+            continue
+        err = "" if math.isnan(c.error_pct) else f"{c.error_pct:10.3f}"
+        if not math.isnan(c.error_pct):
+            worst = max(worst, abs(c.error_pct))
+        lines.append(f"{c.name:<24}{_fmt(c.table)}{_fmt(c.measured)}{err:>10}  "
+                     f"{'yes' if c.passed else 'NO'}")
+    n_ok = sum(c.passed for c in checks)
+    lines.append(f"{n_ok}/{len(checks)} derivatives within {100 * REL_TOL:.0f} % "
+                 f"(floor: coefficient {FLOOR_COEFF:g}/rad); worst relative error {worst:.2g} %")
+    lines.append("(forces lbf, moments lbf*ft, per rad, per rad/s; zero pairs hidden unless "
+                 "--all)")
+    modes_tab = table_modes(table, trim)
+    modes_sched = table_modes(table, trim, canard_schedule=True)
+    agree = modes_agree(modes_tab, modes_js)
+    lines += ["", f"{'mode':<28}{'table':>10}{'JSBSim':>10}{'ok':>5}"
+              f"{'table+canard sched.':>22}"]
+    for label, attr in MODE_ROWS:
+        ok = "-" if attr not in agree else ("yes" if agree[attr] else "NO")
+        lines.append(f"{label:<28}{getattr(modes_tab, attr):10.4f}{getattr(modes_js, attr):10.4f}"
+                     f"{ok:>5}{getattr(modes_sched, attr):22.4f}")
+    lines.append(f"(surfaces held on both sides; tolerance {100 * MODE_REL_TOL:.0f} % on "
+                 f"frequency and time constant, {ZETA_ABS_TOL} on damping; last column: the "
+                 "table with the canard schedule acting instantly, for information)")
+    return "\n".join(lines), n_ok == len(checks) and all(agree.values())
+
+
+def sources_report() -> str:
+    """Every number of the table with its unit, source and modelling choice."""
+    table = load_table()
+    lines = [f"{'entry':<30}{'value':>22}  {'unit':<11}{'source':<12}modelling choice"]
+    for d in table.documented:
+        value = (", ".join(f"{v:g}" for v in d.value) if isinstance(d.value, tuple)
+                 else f"{d.value:g}")
+        choice = " ".join((d.modelling_choice or "").split())
+        lines.append(f"{d.name:<30}{value:>22}  {d.unit:<11}{d.source:<12}{choice}")
+    return "\n".join(lines)
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """Declare the ``harness model`` arguments."""
+    parser.add_argument("--all", action="store_true",
+                        help="also list derivative pairs that are zero in the table")
+    parser.add_argument("--sources", action="store_true",
+                        help="list every table number with its unit, source and modelling "
+                             "choice instead of the comparison")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Print the comparison; exit 1 if any derivative or mode is out of tolerance."""
+    if args.sources:
+        print(sources_report())
+        return 0
+    text, ok = report(all_pairs=args.all)
+    print(text)
+    return 0 if ok else 1

@@ -1,0 +1,43 @@
+"""`harness bench` and the per-step benchmark of the bare NF-15B model."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from harness import bench
+from harness.cli import main
+
+
+def test_bench_json_has_the_contract_keys(capsys) -> None:
+    assert main(["bench", "--json", "--seconds", "0.2"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    for key in ("bare_steps_per_s", "closed_loop_steps_per_s", "ratio", "realtime_factor"):
+        assert key in result
+    assert result["bare_steps_per_s"] > 1000.0
+    if result["closed_loop_steps_per_s"] is None:
+        assert result["ratio"] is None and result["realtime_factor"] is None
+
+
+def test_bench_rejects_bad_seconds(capsys) -> None:
+    assert main(["bench", "--seconds", "0"]) == 2
+    assert "--seconds" in capsys.readouterr().err
+
+
+def test_model_command_prints_the_comparison(capsys) -> None:
+    assert main(["model"]) == 0
+    out = capsys.readouterr().out
+    assert "dL/dp" in out and "error %" in out
+    assert "short period" in out and "Dutch roll" in out and "roll subsidence" in out
+
+
+@pytest.mark.benchmark
+def test_benchmark_one_jsbsim_step(benchmark, trimmed_sim) -> None:
+    sim, _ = trimmed_sim()
+    benchmark(sim.step)
+    assert sim.time_s > 0.0
+
+
+def test_measurements_are_registered_by_name() -> None:
+    assert list(bench.MEASUREMENTS) == ["bare_steps_per_s", "closed_loop_steps_per_s"]
