@@ -3,7 +3,7 @@
 Both figures are measured in one process on the same aircraft at the same JSBSim rate, so
 their ratio is the cost of the harness around JSBSim. Each measurement is a function
 ``(seconds) -> steps_per_s`` registered in :data:`MEASUREMENTS`; the closed loop joins by
-defining :func:`closed_loop_steps_per_s` (until ``harness.loop`` exists it reports ``None``).
+:func:`closed_loop_steps_per_s` flies a shipped card through :class:`harness.loop.ClosedLoop`.
 """
 
 from __future__ import annotations
@@ -42,40 +42,59 @@ def bare_steps_per_s(seconds: float) -> float:
             return steps / elapsed
 
 
-def closed_loop_steps_per_s(seconds: float) -> float | None:
-    """JSBSim steps per second of the full closed loop; None until ``harness.loop`` exists.
+#: Shipped card the closed-loop measurement flies (di+sorbfn, allocation, hedging, recording).
+BENCH_CARD = "nominal"
 
-    The lead replaces this with a measurement of ``harness.loop.ClosedLoop`` flying a card
-    for ``seconds`` of wall-clock time, counting JSBSim steps (not controller frames).
+
+def closed_loop_steps_per_s(seconds: float) -> float:
+    """JSBSim steps per wall-clock second of the full closed loop flying :data:`BENCH_CARD`.
+
+    Everything a run does per frame is in the measurement: sensors, the ``di+sorbfn``
+    controller (inversion, networks, allocation, hedging), the fault timeline, writing the
+    internals into the tree and recording telemetry. Steps are JSBSim steps, not frames.
     """
-    del seconds
-    return None
+    from harness.cards import apply_overrides, load_card, shipped_cards
+    from harness.loop import ClosedLoop
+
+    card = load_card(shipped_cards()[BENCH_CARD])
+    card = apply_overrides(card, {"duration_s": 3600, "sim_rate_hz": int(RATE_HZ)})
+    loop = ClosedLoop(card)
+    for _ in range(100):  # warm-up
+        loop.step_frame()
+    chunk = 100
+    frames = 0
+    start = time.perf_counter()
+    while True:
+        for _ in range(chunk):
+            loop.step_frame()
+        frames += chunk
+        elapsed = time.perf_counter() - start
+        if elapsed >= seconds or loop.done:
+            return frames * loop.steps_per_frame / elapsed
 
 
 #: name -> measurement; `measure` runs them in this order.
-MEASUREMENTS: dict[str, Callable[[float], float | None]] = {
+MEASUREMENTS: dict[str, Callable[[float], float]] = {
     "bare_steps_per_s": bare_steps_per_s,
     "closed_loop_steps_per_s": closed_loop_steps_per_s,
 }
 
 
-def measure(seconds: float = 2.0) -> dict[str, float | None]:
+def measure(seconds: float = 2.0) -> dict[str, float]:
     """Run every measurement and derive ``ratio`` and ``realtime_factor``.
 
     Returns
     -------
     dict
-        ``bare_steps_per_s``, ``closed_loop_steps_per_s`` (None if not available),
-        ``ratio`` (closed loop / bare) and ``realtime_factor`` (simulated seconds per
-        wall-clock second of the closed loop), both None while the closed loop is missing;
-        plus ``bare_realtime_factor``, ``bare_us_per_step`` and ``rate_hz``.
+        ``bare_steps_per_s``, ``closed_loop_steps_per_s``, ``ratio`` (closed loop / bare)
+        and ``realtime_factor`` (simulated seconds per wall-clock second of the closed
+        loop); plus ``bare_realtime_factor``, ``bare_us_per_step`` and ``rate_hz``.
     """
-    result: dict[str, float | None] = {name: fn(seconds) for name, fn in MEASUREMENTS.items()}
+    result: dict[str, float] = {name: fn(seconds) for name, fn in MEASUREMENTS.items()}
     bare = result["bare_steps_per_s"]
     loop = result["closed_loop_steps_per_s"]
-    assert bare is not None
-    result["ratio"] = None if loop is None else loop / bare
-    result["realtime_factor"] = None if loop is None else loop / RATE_HZ
+    result["ratio"] = loop / bare
+    result["realtime_factor"] = loop / RATE_HZ
     result["bare_realtime_factor"] = bare / RATE_HZ
     result["bare_us_per_step"] = 1e6 / bare
     result["rate_hz"] = RATE_HZ
@@ -102,9 +121,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"bare JSBSim NF-15B at {RATE_HZ:.0f} Hz: {result['bare_steps_per_s']:.0f} steps/s "
           f"({result['bare_us_per_step']:.2f} us/step, "
           f"{result['bare_steps_per_s'] / RATE_HZ:.0f}x real time)")
-    if result["closed_loop_steps_per_s"] is None:
-        print("closed loop: not available yet (harness.loop does not exist); ratio: n/a")
-    else:
-        print(f"closed loop: {result['closed_loop_steps_per_s']:.0f} steps/s, "
-              f"ratio {result['ratio']:.3f}, {result['realtime_factor']:.1f}x real time")
+    print(f"closed loop ({BENCH_CARD} card, di+sorbfn): "
+          f"{result['closed_loop_steps_per_s']:.0f} steps/s, ratio {result['ratio']:.3f}, "
+          f"{result['realtime_factor']:.1f}x real time")
     return 0

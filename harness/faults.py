@@ -96,9 +96,9 @@ def surface_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
     )
 
 
-def gyro_clear_writes(gyro: str, base_bias_radps: float, base_noise_radps: float) -> tuple[
-    PropertyWrite, ...
-]:
+def gyro_clear_writes(
+    gyro: str, base_bias_radps: float, base_noise_radps: float
+) -> tuple[PropertyWrite, ...]:
     """Property writes that return one rate gyro to its card's sensor settings."""
     return (
         PropertyWrite(props.gyro_fail_off[gyro], 0.0),
@@ -116,7 +116,9 @@ def _surface_fault_events(card: Card, trim_rad: dict[str, float]) -> list[Timeli
         for name in fault_surfaces(fault.surface):
             if fault.kind == "lock":
                 base = trim_rad[name] if fault.relative_to == "trim" else 0.0
-                on += surface_fault_writes("lock", name, angle_rad=base + math.radians(fault.angle_deg))
+                on += surface_fault_writes(
+                    "lock", name, angle_rad=base + math.radians(fault.angle_deg)
+                )
             elif fault.kind == "hardover":
                 on += surface_fault_writes("hardover", name, direction=fault.direction)
             elif fault.kind == "loss":
@@ -124,7 +126,11 @@ def _surface_fault_events(card: Card, trim_rad: dict[str, float]) -> list[Timeli
             else:
                 on += surface_fault_writes(fault.kind, name)
             off += surface_clear_writes(name)
-        events.append(TimelineEvent(fault.start_s, f"fault {fault.id} on: {fault.surface} {fault.kind}", tuple(on)))
+        events.append(
+            TimelineEvent(
+                fault.start_s, f"fault {fault.id} on: {fault.surface} {fault.kind}", tuple(on)
+            )
+        )
         if fault.end_s is not None:
             events.append(TimelineEvent(fault.end_s, f"fault {fault.id} off", tuple(off)))
     return events
@@ -141,13 +147,21 @@ def _gyro_fault_events(card: Card) -> list[TimelineEvent]:
         elif fault.kind == "stuck":
             on = (PropertyWrite(props.gyro_fail_stuck[g], 1.0),)
         elif fault.kind == "bias":
-            on = (PropertyWrite(props.gyro_bias_radps[g], base_bias + math.radians(fault.bias_dps)),)
+            on = (
+                PropertyWrite(props.gyro_bias_radps[g], base_bias + math.radians(fault.bias_dps)),
+            )
         else:
             on = (PropertyWrite(props.gyro_noise_radps[g], math.radians(fault.noise_dps)),)
-        events.append(TimelineEvent(fault.start_s, f"fault {fault.id} on: gyro {g} {fault.kind}", on))
+        events.append(
+            TimelineEvent(fault.start_s, f"fault {fault.id} on: gyro {g} {fault.kind}", on)
+        )
         if fault.end_s is not None:
             events.append(
-                TimelineEvent(fault.end_s, f"fault {fault.id} off", gyro_clear_writes(g, base_bias, base_noise))
+                TimelineEvent(
+                    fault.end_s,
+                    f"fault {fault.id} off",
+                    gyro_clear_writes(g, base_bias, base_noise),
+                )
             )
     return events
 
@@ -155,7 +169,9 @@ def _gyro_fault_events(card: Card) -> list[TimelineEvent]:
 def _disturbance_events(card: Card) -> list[TimelineEvent]:
     events = []
     for dist in card.disturbances:
-        events.append(TimelineEvent(dist.start_s, f"disturbance {dist.id} on: {dist.axis} {dist.shape}", ()))
+        events.append(
+            TimelineEvent(dist.start_s, f"disturbance {dist.id} on: {dist.axis} {dist.shape}", ())
+        )
         if dist.end_s is not None:
             events.append(TimelineEvent(dist.end_s, f"disturbance {dist.id} off", ()))
     return events
@@ -168,8 +184,16 @@ def initial_writes(card: Card) -> tuple[PropertyWrite, ...]:
         for key, scale in card.plant.derivative_scales.items()
     ]
     for g in props.GYROS:
-        writes.append(PropertyWrite(props.gyro_noise_radps[g], math.radians(getattr(card.sensors.gyro_noise_dps, g))))
-        writes.append(PropertyWrite(props.gyro_bias_radps[g], math.radians(getattr(card.sensors.gyro_bias_dps, g))))
+        writes.append(
+            PropertyWrite(
+                props.gyro_noise_radps[g], math.radians(getattr(card.sensors.gyro_noise_dps, g))
+            )
+        )
+        writes.append(
+            PropertyWrite(
+                props.gyro_bias_radps[g], math.radians(getattr(card.sensors.gyro_bias_dps, g))
+            )
+        )
     return tuple(writes)
 
 
@@ -206,7 +230,9 @@ class FaultTimeline:
             The events that took effect in this frame.
         """
         due = []
-        while self._next < len(self.events) and self.events[self._next].time_s <= time_s + _TIME_EPS_S:
+        while (
+            self._next < len(self.events) and self.events[self._next].time_s <= time_s + _TIME_EPS_S
+        ):
             event = self.events[self._next]
             for w in event.writes:
                 write(w.prop, w.value)

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from adaptive.controller import Controller, ControllerConfig
-from adaptive.types import Measurements, RateCommand
+from adaptive.types import ControlOutput, Measurements, RateCommand
 from harness import properties as props
 from harness.cards import Card, stick_to_rate_commands_radps
 from harness.cards.schema import TELEMETRY_COLUMNS
@@ -27,7 +27,7 @@ from harness.faults import FaultTimeline, apply_writes, initial_writes
 from harness.onboard import onboard_model
 from harness.properties import AXES, CONTROLLED_SURFACES, SURFACES, Property
 from harness.record import Recorder
-from harness.sim import Simulation
+from harness.sim import Simulation, TrimResult
 
 
 class ConfigError(ValueError):
@@ -47,7 +47,9 @@ def controller_config(card: Card) -> ControllerConfig:
     overrides: dict[str, object] = {}
     for name, value in settings.params.items():
         if name not in fields or name in ("mode", "dt_s", "onboard_scales"):
-            known = ", ".join(sorted(n for n in fields if n not in ("mode", "dt_s", "onboard_scales")))
+            known = ", ".join(
+                sorted(n for n in fields if n not in ("mode", "dt_s", "onboard_scales"))
+            )
             raise ConfigError(f"controller.params: unknown parameter '{name}' (known: {known})")
         overrides[name] = value
     try:
@@ -59,6 +61,19 @@ def controller_config(card: Card) -> ControllerConfig:
         )
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"controller.params: {exc}") from None
+
+
+def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str | None:
+    """Why the trimmed start is not the card's initial condition, or None when it is."""
+    ic = card.initial
+    heading_error_deg = (math.degrees(psi_rad) - ic.heading_deg + 180.0) % 360.0 - 180.0
+    if abs(trim.alt_ft - ic.alt_ft) > ic.alt_tol_ft:
+        return f"trim altitude {trim.alt_ft:.0f} ft is not {ic.alt_ft:.0f} +- {ic.alt_tol_ft} ft"
+    if abs(trim.mach - ic.mach) > ic.mach_tol:
+        return f"trim Mach {trim.mach:.3f} is not {ic.mach} +- {ic.mach_tol}"
+    if abs(heading_error_deg) > ic.heading_tol_deg:
+        return f"trim heading is {heading_error_deg:+.1f} deg off {ic.heading_deg} deg"
+    return None
 
 
 def _telemetry_columns(card: Card) -> tuple[str, ...]:
@@ -96,6 +111,9 @@ class ClosedLoop:
         self.sim.initialize(alt_ft=ic.alt_ft, mach=ic.mach, psi_deg=ic.heading_deg)
         apply_writes(initial_writes(card), self.sim.set)
         self.trim = self.sim.trim()
+        self.abort_reason = _trim_outside_tolerance(card, self.trim, self.sim.get(props.psi_rad))
+        if self.abort_reason is not None:
+            self.events.append((0.0, f"ABORTED: {self.abort_reason}"))
         self.model = onboard_model()
         self.controller = Controller(self.model, controller_config(card))
         self.timeline = FaultTimeline(card, self.trim.surface_pos_rad, self.seed)
@@ -103,7 +121,9 @@ class ClosedLoop:
         t_s = card.frame_times_s()
         self._cmd_radps = np.stack(card.rate_commands_radps(t_s), axis=1)
         self._stick_norm = np.stack(card.stick_inputs_norm(t_s), axis=1)
-        self.recorder = Recorder(_telemetry_columns(card), self.frame_count // self.record_every + 1)
+        self.recorder = Recorder(
+            _telemetry_columns(card), self.frame_count // self.record_every + 1
+        )
         self._bind_nodes()
 
     # --- property access ----------------------------------------------------------------
@@ -133,39 +153,52 @@ class ClosedLoop:
         self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
         self._all_cmd_nodes = [node(props.surface[s].cmd_rad) for s in SURFACES]
         self._rate_cmd_nodes = [node(props.rate_cmd_radps[a]) for a in AXES]
-        self._stick_nodes = [node(props.lat_stick_norm), node(props.lon_stick_norm), node(props.pedal_norm)]
+        self._stick_nodes = [
+            node(props.lat_stick_norm),
+            node(props.lon_stick_norm),
+            node(props.pedal_norm),
+        ]
         internals = [props.adaptive_axis[a] for a in AXES]
         self._internal_nodes = [
-            [node(i.ref_radps), node(i.error_radps), node(i.hedge_radps2), node(i.net_out_radps2), node(i.node_count)]
+            [
+                node(i.ref_radps),
+                node(i.error_radps),
+                node(i.hedge_radps2),
+                node(i.net_out_radps2),
+                node(i.node_count),
+            ]
             for i in internals
         ]
         truth = (props.p_radps, props.q_radps, props.r_radps, props.alpha_rad, props.beta_rad,
                  props.phi_rad, props.theta_rad, props.psi_rad, props.alt_ft, props.mach,
                  props.vtrue_fps, props.qbar_psf, props.nz_g)  # fmt: skip
         self._truth_nodes = [node(p) for p in truth]
+        self._truth = [n.get_double_value() for n in self._truth_nodes]
+        self._surface_node_pairs = list(zip(self._all_cmd_nodes, self._pos_nodes, strict=True))
         self._extra_nodes = [node(getattr(props, name)) for name in self.card.record.extra_signals]
 
     # --- one frame ----------------------------------------------------------------------
     def _rate_command(self) -> RateCommand:
         if self.live:
-            lat, lon, ped = (n.get_double_value() for n in self._stick_nodes)
-            p, q, r = (float(v) for v in stick_to_rate_commands_radps(lat, lon, ped, self.card.command_gradients))
+            lat, lon, ped = [n.get_double_value() for n in self._stick_nodes]
+            rates = stick_to_rate_commands_radps(lat, lon, ped, self.card.command_gradients)
+            p, q, r = (float(v) for v in rates)
         else:
             k = min(self.frame, self.frame_count - 1)
-            p, q, r = (float(v) for v in self._cmd_radps[k])
-            for n, v in zip(self._stick_nodes, self._stick_norm[k], strict=True):
-                n.set_double_value(float(v))
+            p, q, r = self._cmd_radps[k].tolist()
+            for n, v in zip(self._stick_nodes, self._stick_norm[k].tolist(), strict=True):
+                n.set_double_value(v)
         for n, v in zip(self._rate_cmd_nodes, (p, q, r), strict=True):
             n.set_double_value(v)
         return RateCommand(p, q, r)
 
     def _measurements(self) -> Measurements:
-        p, q, r, alpha, beta = (n.get_double_value() for n in self._sensor_nodes)
-        vt, qbar, mach = (n.get_double_value() for n in self._air_nodes)
+        p, q, r, alpha, beta = [n.get_double_value() for n in self._sensor_nodes]
+        vt, qbar, mach = [n.get_double_value() for n in self._air_nodes]
         return Measurements(
             time_s=self.time_s, p_radps=p, q_radps=q, r_radps=r, alpha_rad=alpha, beta_rad=beta,
             vtrue_fps=vt, qbar_psf=qbar, mach=mach,
-            surface_pos_rad=tuple(n.get_double_value() for n in self._pos_nodes),
+            surface_pos_rad=tuple([n.get_double_value() for n in self._pos_nodes]),
         )  # fmt: skip
 
     def step_frame(self) -> None:
@@ -179,41 +212,39 @@ class ClosedLoop:
         out = self.controller.step(self._measurements(), cmd)
         for n, v in zip(self._cmd_nodes, out.surface_cmd_rad, strict=True):
             n.set_double_value(v)
-        for axis_nodes, values in zip(
-            self._internal_nodes,
-            zip(out.ref_radps, out.error_radps, out.hedge_radps2, out.net_out_radps2, out.node_count, strict=True),
-            strict=True,
-        ):
-            for n, v in zip(axis_nodes, values, strict=True):
-                n.set_double_value(float(v))
+        for a, nodes in enumerate(self._internal_nodes):
+            nodes[0].set_double_value(out.ref_radps[a])
+            nodes[1].set_double_value(out.error_radps[a])
+            nodes[2].set_double_value(out.hedge_radps2[a])
+            nodes[3].set_double_value(out.net_out_radps2[a])
+            nodes[4].set_double_value(float(out.node_count[a]))
         if self.frame % self.record_every == 0:
             self._record(t_s, cmd, out)
         self.sim.step(self.steps_per_frame)
         self.frame += 1
+        self._truth = [n.get_double_value() for n in self._truth_nodes]
         self._check_limits()
 
-    def _record(self, t_s: float, cmd: RateCommand, out) -> None:
-        truth = [n.get_double_value() for n in self._truth_nodes]
-        row = [t_s, *truth, cmd.p_radps, cmd.q_radps, cmd.r_radps, *out.ref_radps, *out.error_radps]
+    def _record(self, t_s: float, cmd: RateCommand, out: ControlOutput) -> None:
+        row = [t_s, *self._truth, cmd.p_radps, cmd.q_radps, cmd.r_radps, *out.ref_radps,
+               *out.error_radps]  # fmt: skip
         for a in range(3):
-            row += [out.hedge_radps2[a], out.net_out_radps2[a], float(out.node_count[a])]
-        for cmd_node, pos_node in zip(self._all_cmd_nodes, self._pos_nodes, strict=True):
-            row += [cmd_node.get_double_value(), pos_node.get_double_value()]
+            row += (out.hedge_radps2[a], out.net_out_radps2[a], float(out.node_count[a]))
+        for cmd_node, pos_node in self._surface_node_pairs:
+            row += (cmd_node.get_double_value(), pos_node.get_double_value())
         row.append(1.0 if out.saturated else 0.0)
         row += [n.get_double_value() for n in self._extra_nodes]
         self.recorder.append(row)
 
     def _check_limits(self) -> None:
-        p, q, r, alpha, beta, phi, theta, psi, alt, mach, vt, qbar, nz = (
-            n.get_double_value() for n in self._truth_nodes
-        )
+        p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = self._truth
         lim = self.card.abort
-        values = (p, q, r, alpha, beta, phi, theta, alt, vt, nz)
         reason = None
-        if not all(math.isfinite(v) for v in values):
+        if not all(map(math.isfinite, (p, q, r, alpha, beta, phi, theta, alt, vt, nz))):
             reason = "state is not finite (NaN or infinite)"
         elif not lim.alpha_min_deg <= math.degrees(alpha) <= lim.alpha_max_deg:
-            reason = f"alpha {math.degrees(alpha):.1f} deg outside [{lim.alpha_min_deg}, {lim.alpha_max_deg}]"
+            reason = (f"alpha {math.degrees(alpha):.1f} deg outside "
+                      f"[{lim.alpha_min_deg}, {lim.alpha_max_deg}]")  # fmt: skip
         elif not lim.nz_min_g <= nz <= lim.nz_max_g:
             reason = f"load factor {nz:.2f} g outside [{lim.nz_min_g}, {lim.nz_max_g}]"
         elif max(abs(p), abs(q), abs(r)) > math.radians(lim.rate_max_dps):

@@ -56,7 +56,9 @@ def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
     """Write named columns to a Parquet file (atomically: temp file, then rename)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.table({name: pa.array(np.asarray(v, dtype=np.float64)) for name, v in arrays.items()})
+    table = pa.table(
+        {name: pa.array(np.asarray(v, dtype=np.float64)) for name, v in arrays.items()}
+    )
     tmp = path.with_suffix(path.suffix + ".part")
     pq.write_table(table, tmp, compression="zstd")
     tmp.replace(path)

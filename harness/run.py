@@ -235,7 +235,9 @@ def _write_outputs(
     if loop is not None:
         write_telemetry(out_dir / TELEMETRY_FILE, tel)
     (out_dir / CARD_FILE).write_text(
-        yaml.safe_dump(card.model_dump(mode="json", by_alias=True, exclude_defaults=True), sort_keys=False)
+        yaml.safe_dump(
+            card.model_dump(mode="json", by_alias=True, exclude_defaults=True), sort_keys=False
+        )
     )
     if error_text is not None:
         (out_dir / "error.txt").write_text(error_text)
@@ -333,7 +335,9 @@ def _print_summary(result: RunResult) -> None:
         value = "nan" if c["value"] is None else f"{c['value']:.3g}"
         print(f"  {mark} {c['name']}: {value} {c['unit']} (limit {c['limit']:.3g})")
     rtf = m["realtime_factor"]
-    print(f"  {m['duration_s']:.1f} s flown in {m['wall_time_s']:.2f} s"
-          + (f" ({rtf:.0f}x real time)" if rtf else ""))
+    print(
+        f"  {m['duration_s']:.1f} s flown in {m['wall_time_s']:.2f} s"
+        + (f" ({rtf:.0f}x real time)" if rtf else "")
+    )
     if result.out_dir is not None:
         print(f"  results in {result.out_dir}")

@@ -16,8 +16,11 @@ def test_bench_json_has_the_contract_keys(capsys) -> None:
     for key in ("bare_steps_per_s", "closed_loop_steps_per_s", "ratio", "realtime_factor"):
         assert key in result
     assert result["bare_steps_per_s"] > 1000.0
-    if result["closed_loop_steps_per_s"] is None:
-        assert result["ratio"] is None and result["realtime_factor"] is None
+    assert result["closed_loop_steps_per_s"] > 0.0
+    assert result["ratio"] == pytest.approx(
+        result["closed_loop_steps_per_s"] / result["bare_steps_per_s"]
+    )
+    assert result["realtime_factor"] == pytest.approx(result["closed_loop_steps_per_s"] / 200.0)
 
 
 def test_bench_rejects_bad_seconds(capsys) -> None:

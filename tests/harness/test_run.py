@@ -1,0 +1,159 @@
+"""The closed loop and `harness run`: real JSBSim, real controller, real files."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness import properties as props
+from harness.cards import apply_overrides, load_card, parse_card, shipped_cards
+from harness.cli import main
+from harness.loop import ClosedLoop
+from harness.record import read_telemetry
+from harness.run import run_card
+
+
+def _card(**fields):
+    data = {
+        "name": "short",
+        "duration_s": 3.0,
+        "rate_commands": {"p_dps": [{"kind": "pulse", "start_s": 0.5, "duration_s": 1.0,
+                                     "amplitude": 10.0, "rise_s": 0.3}]},
+    }  # fmt: skip
+    data.update(fields)
+    return parse_card(data)
+
+
+def test_same_card_and_seed_give_byte_identical_telemetry(tmp_path: Path) -> None:
+    card = _card(sensors={"gyro_noise_dps": {"p": 0.05, "q": 0.05, "r": 0.05}})
+    for name in ("a", "b"):
+        run_card(card, seed=7, out_dir=tmp_path / name, plots=False)
+    a = (tmp_path / "a" / "telemetry.parquet").read_bytes()
+    b = (tmp_path / "b" / "telemetry.parquet").read_bytes()
+    assert a == b
+    run_card(card, seed=8, out_dir=tmp_path / "c", plots=False)
+    assert (tmp_path / "c" / "telemetry.parquet").read_bytes() != a
+
+
+def test_run_writes_telemetry_metrics_card_and_plots(tmp_path: Path) -> None:
+    card = _card(criteria=[{"name": "roll", "kind": "max_abs_error", "axis": "roll",
+                            "limit_dps": 1.0}])  # fmt: skip
+    result = run_card(card, out_dir=tmp_path)
+    for name in ("telemetry.parquet", "metrics.json", "card.yaml", "rates.png",
+                 "surfaces.png", "network.png"):  # fmt: skip
+        assert (tmp_path / name).is_file(), name
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics == json.loads(json.dumps(result.metrics))
+    for key in ("card", "controller", "verdict", "abort_reason", "criteria", "max_error_dps",
+                "node_count"):  # fmt: skip
+        assert key in metrics
+    assert set(metrics["node_count"]) == {"roll", "pitch", "yaw"}
+    assert set(metrics["max_error_dps"]["roll"]) == {"roll", "pitch", "yaw"}
+    assert metrics["criteria"][0]["value"] == pytest.approx(metrics["max_error_dps"]["roll"]["roll"])
+    tel = read_telemetry(tmp_path / "telemetry.parquet")
+    assert len(tel["time_s"]) == 300
+    assert np.allclose(np.diff(tel["time_s"]), 0.01)
+    # the card copy loads back to the card that was flown
+    assert load_card(tmp_path / "card.yaml") == card
+
+
+def test_controller_internals_are_written_into_the_property_tree() -> None:
+    loop = ClosedLoop(_card())
+    for _ in range(80):
+        loop.step_frame()
+    row = loop.recorder.arrays()
+    assert loop.read(props.adaptive_axis["roll"].error_radps) != 0.0
+    assert loop.read(props.adaptive_axis["roll"].node_count) == row["roll_node_count"][-1]
+    assert loop.read(props.rate_cmd_radps["roll"]) == pytest.approx(row["p_cmd_radps"][-1])
+
+
+def test_trim_relative_lock_holds_the_surface_through_the_tree() -> None:
+    card = _card(
+        duration_s=4.0,
+        faults=[{"id": "lock", "surface": "stab_right", "kind": "lock", "angle_deg": -10,
+                 "relative_to": "trim", "start_s": 1.0, "end_s": 3.0}],
+    )  # fmt: skip
+    loop = ClosedLoop(card)
+    loop.run()
+    tel = loop.recorder.arrays()
+    trim = loop.trim.surface_pos_rad["stab_right"]
+    t = tel["time_s"]
+    held = (t > 2.0) & (t < 3.0)
+    assert np.allclose(tel["stab_right_pos_rad"][held], trim - math.radians(10.0), atol=1e-4)
+    # the left stabilator keeps moving with the controller's commands
+    assert np.ptp(tel["stab_left_pos_rad"][held]) > math.radians(0.05)
+    assert [text for _, text in loop.events] == ["fault lock on: stab_right lock", "fault lock off"]
+    assert abs(tel["stab_right_pos_rad"][-1] - trim) < math.radians(5.0)
+
+
+def test_controller_flies_on_sensors_not_truth() -> None:
+    # a 2 deg/s roll-gyro bias: the controller holds the *sensed* rate at zero, so the
+    # aircraft's true roll rate settles near -2 deg/s.
+    card = _card(duration_s=6.0, rate_commands=None, sensors={"gyro_bias_dps": {"p": 2.0}},
+                 controller={"mode": "di"})  # fmt: skip
+    loop = ClosedLoop(card)
+    loop.run()
+    p_true_dps = np.rad2deg(loop.recorder.arrays()["p_radps"][-100:])
+    assert np.allclose(p_true_dps, -2.0, atol=0.3)
+
+
+def test_abort_keeps_what_was_recorded(tmp_path: Path) -> None:
+    card = _card(abort={"rate_max_dps": 5.0})
+    result = run_card(card, out_dir=tmp_path, plots=False)
+    assert result.verdict == "ABORTED"
+    assert "body rate" in result.abort_reason
+    tel = read_telemetry(tmp_path / "telemetry.parquet")
+    assert 50 < len(tel["time_s"]) < 300
+    assert json.loads((tmp_path / "metrics.json").read_text())["verdict"] == "ABORTED"
+
+
+def test_cli_exit_codes(tmp_path: Path, capsys) -> None:
+    card_path = tmp_path / "card.yaml"
+    card_path.write_text(
+        "name: cli\nduration_s: 2\n"
+        "criteria:\n  - {name: tight, kind: max_abs_error, axis: roll, limit_dps: 1.0}\n"
+    )
+    assert main(["run", str(card_path), "--out", str(tmp_path / "pass"), "--quiet",
+                 "--no-plots"]) == 0  # fmt: skip
+    assert main(["run", str(card_path), "--out", str(tmp_path / "fail"), "--quiet", "--no-plots",
+                 "--set", "criteria.0.limit_dps=0"]) == 1  # fmt: skip
+    assert main(["run", str(card_path), "--out", str(tmp_path / "bad"), "--set",
+                 "duration_s=-1"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "duration_s" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "bad").exists()
+    assert main(["run", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "x")]) == 2
+    assert main(["run", str(card_path), "--out", str(tmp_path / "p"),
+                 "--set", "controller.params.no_such_gain=1"]) == 2  # fmt: skip
+    assert not (tmp_path / "p").exists()
+
+
+@pytest.mark.slow
+def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
+    card = apply_overrides(load_card(shipped_cards()["nominal"]), {"duration_s": 3000})
+    card_path = tmp_path / "long.yaml"
+    card_path.write_text(json.dumps(card.model_dump(mode="json", by_alias=True)))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "harness", "run", str(card_path), "--out", str(out), "--quiet",
+         "--no-plots"],
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )  # fmt: skip
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=60) == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["verdict"] == "ABORTED"
+    assert metrics["abort_reason"] == "interrupted (Ctrl-C)"
+    tel = read_telemetry(out / "telemetry.parquet")
+    assert 0 < len(tel["time_s"]) < 300000
+    assert metrics["duration_s"] == pytest.approx(tel["time_s"][-1] + 0.01)
