@@ -1,0 +1,590 @@
+"""The adaptive rate controller: DI + PI + allocation + hedging + RBF networks.
+
+One frame (:meth:`Controller.step`)::
+
+    e2 = w - w_ref,  e1 = integral(e2)                  (error convention of eq. 53)
+    nu = w_ref'(unhedged) - Kp e2 - Ki e1 - Delta_hat  (eq. 57)
+    M_alloc = nu - I^-1 (M_aero - w x I w)              (Sec. V.C, rad/s^2)
+    delta = argmin ||I^-1 G delta - M_alloc||^2 + small effort, within position/rate limits
+    v_h = M_alloc - I^-1 G delta_hat                    (delta_hat: actuator-model positions)
+    w_ref advances with w_ref' - v_h; the integrator with e2 (conditional while saturated)
+
+Modes: ``"di"`` (no network), ``"di+rbf"`` (fixed 36-node network per axis), ``"di+sorbfn"``
+(self-organizing network per axis). Every tunable is a field of :class:`ControllerConfig`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from adaptive.allocation import Allocator, frame_bounds
+from adaptive.hedging import ActuatorModel
+from adaptive.inversion import Inversion, scaled_model
+from adaptive.pi import PIChannels, lyapunov_matrix
+from adaptive.rbf import RBFNetworks
+from adaptive.reference import ReferenceModels
+from adaptive.types import (
+    CONTROLLED_SURFACES,
+    ControlOutput,
+    Measurements,
+    OnboardModel,
+    RateCommand,
+)
+
+MODES: tuple[str, ...] = ("di", "di+rbf", "di+sorbfn")
+_DEG = math.pi / 180.0
+_ZERO3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Every tunable of the control law, with its default and the reason for it.
+
+    Defaults are for the NF-15B at Mach 0.9 / 25,000 ft (qbar 445 psf), roll rates up to
+    about 100 deg/s, the same values in every scenario.
+
+    Attributes
+    ----------
+    mode : str
+        ``"di"``, ``"di+rbf"`` or ``"di+sorbfn"``. Default ``"di+sorbfn"``, the paper's law.
+    dt_s : float
+        Frame length, 0.01 s (controller at 100 Hz, DESIGN.md).
+    kp_1ps : tuple of 3 float
+        Proportional gains (roll, pitch, yaw), 6 1/s. With ``ki_1ps2`` = 9 the error
+        dynamics ``s^2 + Kp s + Ki`` are critically damped at 3 rad/s: faster than the
+        reference models, well below the actuator bandwidth (23-27 rad/s) and the 100 Hz
+        frame (loop delay costs about 5 deg of phase at 6 rad/s). Kp also damps the mode
+        the weight law adds (roughly ``s^2 + Kp s + P22 / gamma``), which is what allows
+        the fast learning rate below; Kp = 4 rang more and learned no better on the
+        test plant.
+    ki_1ps2 : tuple of 3 float
+        Integral gains, 9 1/s^2 (see ``kp_1ps``).
+    integral_limit_rad : tuple of 3 float
+        Clamp on each integral of the rate error, 0.3 rad (about 17 deg of accumulated
+        error): ``Ki * 0.3`` = 2.7 rad/s^2, room for a large steady inversion error (a
+        stabilator locked 10 deg off trim is about 1.6 rad/s^2 in roll) yet bounded.
+    roll_tau_s : float
+        Roll-subsidence time constant of the roll reference, 0.4 s (Level 1 for class IV,
+        category A needs <= 1.0 s; F-15 roll mode is about 0.3-0.5 s; 100 deg/s needs at
+        most 4.4 rad/s^2, within aileron + differential stabilator authority).
+    pitch_wn_radps, pitch_zeta : float
+        Short-period reference, 4 rad/s and 0.75: CAP = wn^2 / (n/alpha) ~ 0.57 with
+        n/alpha ~ 28 g/rad at this condition (Level 1: 0.28-3.6), damping in 0.35-1.3.
+    yaw_wn_radps, yaw_zeta : float
+        Dutch-roll reference, 2.5 rad/s and 0.7 (Level 1 class IV cat A: zeta >= 0.4,
+        wn >= 1 rad/s, zeta wn >= 0.4); slow enough for the rudder authority (~2 rad/s^2).
+    sigma_radps : float
+        Width of every SORBFN Gaussian, 0.6 rad/s (34 deg/s), the same as the fixed grid:
+        a node covers a useful patch of the +-1.75 rad/s roll range. On the JSBSim NF-15B
+        cards (Clp error, roll disturbance, stabilator lock) 0.4 needed 20-33 nodes and
+        missed the 1 deg/s bound on the lock; 0.6 passes all three with 7-14 nodes.
+    gamma : float
+        SORBFN learning-rate denominator (``theta' = gamma^-1 phi B^T P e``), 3e-4.
+        ``B^T P e`` is small (P22 = 0.09 for the default gains), so the effective gain
+        ``P22 / gamma`` is about 300 1/s^2 per unit activation. On the test plant with a
+        50 % Clp error over repeated +-60 deg/s doublets 5e-3 left 3-4 deg/s of roll
+        error, 3e-4 is below 1 deg/s from the second doublet on (1e-3 stayed at 1.3 deg/s
+        with Na = 30); on the JSBSim cards (Clp error, roll disturbance, stabilator lock)
+        3e-4 passes all three with the widest margins. Small against the tracking error,
+        as Sec. IV.B asks.
+    add_steps : int
+        Na, 30 steps (0.3 s): the state must have moved away from every node for 0.3 s.
+        With 10 steps the disturbance and lock cards grew 20-33 nodes (paper: fewer than
+        15). Caveat: gyro noise makes activations jitter and breaks these streaks; with
+        0.3 deg/s of noise on the test plant growth stopped at 3 nodes (see the report).
+    prune_steps : int
+        Nd, 1000 steps (10 s) >> Na: nodes are removed much more slowly than added; with
+        3 s, nodes learnt in one roll direction were pruned during the hold in the other
+        and the error did not shrink from one doublet to the next.
+    prune_floor : float
+        Activation below which a node counts as "about zero" for pruning, 0.01 (3 sigma).
+    error_bound_radps : float
+        epsilon, 0.5 deg/s (0.0087): half the paper's 1 deg/s requirement, so the dead
+        zone leaves margin to the criterion. It bounds the norm of the whole error vector
+        ``[e1, e2]`` (rad, rad/s, numerically), as the paper's bound on ``||e_p||``.
+    max_nodes : int
+        Hard cap per axis, 40 (about 3 times the paper's count); reported when hit.
+    init_weight_gain_1ps : float
+        k_w0, 1 1/s: a new node's weight is k_w0 * (w - w_ref) in rad/s^2 (numerically
+        the tracking error, the paper's choice).
+    fixed_half_range_radps : tuple of 3 float
+        Half range of the fixed grid in (p, q, r): 1.75, 0.35, 0.35 rad/s (100, 20,
+        20 deg/s), the expected envelope of the maneuvers.
+    fixed_grid_shape : tuple of 3 int
+        Grid points per input, (4, 3, 3) = 36 nodes per axis, as in the paper.
+    fixed_sigma_radps : float
+        Width of the fixed-grid Gaussians, 0.6 rad/s: about half the roll spacing
+        (1.17 rad/s), so neighbouring nodes overlap (activation 0.6 midway).
+    fixed_gamma : float
+        Learning-rate denominator of the fixed network, 1e-3. Its 36 overlapping nodes
+        add up to a larger effective gain than the SORBFN's few: at 3e-4 and 0.3 deg/s of
+        gyro noise it chattered the surfaces into their rate limits in 91 % of the frames
+        of the test plant (32 % at 1e-3); 1e-3 passes the JSBSim stabilator-lock card
+        (0.6 deg/s roll, 0.5 deg/s pitch).
+    effort_gain : float
+        lambda of the allocation effort term, 1e-3 (rad/s^2)^2 per rad^2: five orders
+        below B^T B for roll and three for yaw, so it only resolves the null space.
+    effort_weights : tuple of 6 float
+        Per-surface effort weights (CONTROLLED_SURFACES order), all 1.
+    qp_solver : str
+        QP solver, ``"daqp"`` (called directly, about 4 us a solve). Frames whose exact
+        unconstrained answer is within the bounds skip the solver (see
+        :meth:`adaptive.allocation.Allocator.solve_scaled`).
+    qp_via_qpsolvers : bool
+        Route daqp through qpsolvers.solve_qp too, False (slower, for cross-checks).
+    onboard_scales : dict of str to float
+        Controller-side error set: derivative key -> factor on the onboard model only,
+        empty (exact onboard model). Example: ``{"Clp": 0.5}``.
+    """
+
+    mode: str = "di+sorbfn"
+    dt_s: float = 0.01
+    kp_1ps: tuple[float, float, float] = (6.0, 6.0, 6.0)
+    ki_1ps2: tuple[float, float, float] = (9.0, 9.0, 9.0)
+    integral_limit_rad: tuple[float, float, float] = (0.3, 0.3, 0.3)
+    roll_tau_s: float = 0.4
+    pitch_wn_radps: float = 4.0
+    pitch_zeta: float = 0.75
+    yaw_wn_radps: float = 2.5
+    yaw_zeta: float = 0.7
+    sigma_radps: float = 0.6
+    gamma: float = 3e-4
+    add_steps: int = 30
+    prune_steps: int = 1000
+    prune_floor: float = 0.01
+    error_bound_radps: float = 0.5 * _DEG
+    max_nodes: int = 40
+    init_weight_gain_1ps: float = 1.0
+    fixed_half_range_radps: tuple[float, float, float] = (1.75, 0.35, 0.35)
+    fixed_grid_shape: tuple[int, int, int] = (4, 3, 3)
+    fixed_sigma_radps: float = 0.6
+    fixed_gamma: float = 1e-3
+    effort_gain: float = 1e-3
+    effort_weights: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    qp_solver: str = "daqp"
+    qp_via_qpsolvers: bool = False
+    onboard_scales: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"ControllerConfig.mode must be one of {MODES}, got {self.mode!r}")
+        if not self.dt_s > 0.0:
+            raise ValueError(f"ControllerConfig.dt_s must be positive, got {self.dt_s}")
+        for name in ("kp_1ps", "ki_1ps2", "integral_limit_rad", "fixed_half_range_radps"):
+            if len(getattr(self, name)) != 3:
+                raise ValueError(f"ControllerConfig.{name} needs 3 values (roll, pitch, yaw)")
+        if len(self.effort_weights) != len(CONTROLLED_SURFACES):
+            raise ValueError("ControllerConfig.effort_weights needs one value per surface")
+        if not 0 < self.add_steps < self.prune_steps:
+            raise ValueError("ControllerConfig: need 0 < add_steps (Na) < prune_steps (Nd)")
+
+    def replace(self, **changes) -> ControllerConfig:
+        """A copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+
+class Controller:
+    """The adaptive rate controller of the paper.
+
+    Parameters
+    ----------
+    model : OnboardModel
+        Onboard model (the harness builds it from the derivative table).
+    config : ControllerConfig
+        Tunables and mode.
+    """
+
+    def __init__(self, model: OnboardModel, config: ControllerConfig) -> None:
+        self.model = model
+        self._n = len(CONTROLLED_SURFACES)
+        self._allocated = np.array([name in model.surfaces for name in CONTROLLED_SURFACES])
+        self._available = self._allocated.copy()
+        lim = [model.limits.get(name) for name in CONTROLLED_SURFACES]
+        big = 1e3
+        self._min_rad = np.array([-big if x is None else x.min_rad for x in lim])
+        self._max_rad = np.array([big if x is None else x.max_rad for x in lim])
+        self._rate_radps = np.array([big if x is None else x.rate_radps for x in lim])
+        self._lag_radps = np.array([big if x is None else x.lag_radps for x in lim])
+        self._pending: ControllerConfig | None = None
+        self._availability_changed = False
+        self._configure(config, keep_state=False)
+        self.reset()
+
+    # --- public ------------------------------------------------------------------------
+    @property
+    def config(self) -> ControllerConfig:
+        """The configuration in force."""
+        return self._config
+
+    @property
+    def networks(self) -> RBFNetworks | None:
+        """The networks (None in mode ``di``): node counts, centers, weights, outputs."""
+        return self._networks
+
+    def reset(self) -> None:
+        """Forget all state: references, integrators, networks, actuator model, commands."""
+        self._started = False
+        self._pi.reset()
+        if self._networks is not None:
+            self._networks.reset()
+        self._previous_cmd = np.zeros(self._n)
+
+    def reconfigure(self, config: ControllerConfig) -> None:
+        """Use ``config`` from the next step on.
+
+        Raises
+        ------
+        ValueError
+            Now, not in the next step, if the configuration cannot be used with this
+            onboard model (unknown derivative key, unavailable QP solver, ...).
+
+        References, integrators, actuator model and commands carry over. The networks keep
+        their nodes and weights and take the new learning parameters (gamma, error bound,
+        Na, Nd, prune floor, initial-weight gain); they restart (empty SORBFN, zero-weight
+        fixed grid) when the mode, dt, sigma, node cap or the fixed grid changes.
+        """
+        _validate_components(self.model, config)
+        self._pending = config
+
+    def set_surface_available(self, surface: str, available: bool) -> None:
+        """Tell the allocator a surface is (un)available, from the next step on.
+
+        An unavailable surface is removed from the allocation and its command held at its
+        measured position; a surface made available again restarts from its measured
+        position.
+
+        Raises
+        ------
+        ValueError
+            If ``surface`` is not a controlled surface.
+        """
+        if surface not in CONTROLLED_SURFACES:
+            raise ValueError(f"unknown controlled surface {surface!r}; have {CONTROLLED_SURFACES}")
+        index = CONTROLLED_SURFACES.index(surface)
+        if not self._allocated[index] and available:
+            raise ValueError(f"surface {surface!r} is not in the onboard model's allocated set")
+        if bool(self._available[index]) != available:
+            self._available[index] = available
+            self._availability_changed = True
+            self._reinit_mask[index] = available
+
+    def surface_available(self, surface: str) -> bool:
+        """Whether ``surface`` is currently allocated."""
+        return bool(self._available[CONTROLLED_SURFACES.index(surface)])
+
+    # --- configuration -----------------------------------------------------------------
+    def _configure(self, config: ControllerConfig, keep_state: bool) -> None:
+        old = getattr(self, "_config", None)
+        self._config = config
+        dt = config.dt_s
+        self._inversion = Inversion(
+            scaled_model(self.model, config.onboard_scales), CONTROLLED_SURFACES
+        )
+        old_references = self._references if keep_state else None
+        self._references = ReferenceModels(
+            config.roll_tau_s,
+            config.pitch_wn_radps,
+            config.pitch_zeta,
+            config.yaw_wn_radps,
+            config.yaw_zeta,
+        )
+        if old_references is not None:
+            self._references.copy_state(old_references)
+        integral = list(self._pi.integral_rad) if keep_state else [0.0, 0.0, 0.0]
+        self._pi = PIChannels(config.kp_1ps, config.ki_1ps2, config.integral_limit_rad)
+        self._pi.integral_rad = integral
+        gains = zip(config.kp_1ps, config.ki_1ps2, strict=True)
+        self._p = tuple(lyapunov_matrix(kp, ki) for kp, ki in gains)
+        self._p_entries = tuple((float(p[0, 0]), float(p[0, 1]), float(p[1, 1])) for p in self._p)
+        self._allocator = Allocator(
+            np.array(config.effort_weights),
+            config.effort_gain,
+            config.qp_solver,
+            config.qp_via_qpsolvers,
+        )
+        self._allocator.prepare_unconstrained(self._inversion.effectiveness_radps2(1.0))
+        actuator_state = None
+        if keep_state:
+            actuator_state = (self._actuators.lag_state_rad, self._actuators.position_rad)
+        self._actuators = ActuatorModel(
+            self._min_rad, self._max_rad, self._rate_radps, self._lag_radps, dt
+        )
+        if actuator_state is not None:
+            self._actuators.lag_state_rad, self._actuators.position_rad = actuator_state
+        if not keep_state or _network_structure_changed(old, config):
+            self._networks = _build_networks(config)
+        elif self._networks is not None:
+            _retune_networks(self._networks, config)
+        if not keep_state:
+            self._reinit_mask = np.zeros(self._n, dtype=bool)
+            self._update_held()
+        self._kp = tuple(config.kp_1ps)
+        self._ki = tuple(config.ki_1ps2)
+        self._step_rad = self._rate_radps * dt
+        self._rates_buffer = np.zeros(3)
+
+    # --- one frame ---------------------------------------------------------------------
+    def step(self, meas: Measurements, cmd: RateCommand) -> ControlOutput:
+        """Run one frame.
+
+        Parameters
+        ----------
+        meas : Measurements
+            Sensors and surface positions of this frame.
+        cmd : RateCommand
+            Pilot rate commands.
+
+        Returns
+        -------
+        ControlOutput
+            Surface commands and the internals worth recording. With non-finite
+            measurements the previous commands are held, no state changes, and
+            ``alloc_fallback`` is True.
+        """
+        if self._pending is not None:
+            self._configure(self._pending, keep_state=True)
+            self._pending = None
+        positions = meas.surface_pos_rad
+        p, q, r = meas.p_radps, meas.q_radps, meas.r_radps
+        command = (cmd.p_radps, cmd.q_radps, cmd.r_radps)
+        # one sum is non-finite exactly when some term is (or it overflows): cheap check
+        total = p + q + r + meas.alpha_rad + meas.beta_rad + meas.vtrue_fps + meas.qbar_psf
+        if not math.isfinite(total + sum(positions) + sum(command)):
+            return self._hold_output(np.array(positions[: self._n], dtype=float))
+        if not self._started:
+            self._start((p, q, r), np.array(positions[: self._n], dtype=float))
+        elif self._availability_changed:
+            self._reinit(np.array(positions[: self._n], dtype=float))
+        any_held = self._any_held
+        if any_held:
+            controlled_pos = np.array(positions[: self._n], dtype=float)
+            self._actuators.hold(self._held, controlled_pos)
+
+        # error and networks
+        refs = self._references.rates_radps()
+        e1 = self._pi.integral_rad
+        e2 = (p - refs[0], q - refs[1], r - refs[2])
+        networks = self._networks
+        if networks is not None:
+            v0, bpe, norm = self._lyapunov_terms(e1, e2)
+            x = self._rates_buffer  # the networks copy what they keep
+            x[0] = p
+            x[1] = q
+            x[2] = r
+            net = networks.step(x, v0, bpe, e2, norm).tolist()
+            net_out = (net[0], net[1], net[2])
+            cap_hit = any(networks.cap_hit)
+            counts = networks.node_counts()
+        else:
+            net_out = (0.0, 0.0, 0.0)
+            cap_hit = False
+            counts = (0, 0, 0)
+
+        # pseudo-control (eq. 57) and the moment to allocate (Sec. V.C)
+        accel = self._references.accels_radps2(command)
+        inv = self._inversion
+        moment = inv.aero_moment_lbfft(
+            p, q, r, meas.alpha_rad, meas.beta_rad, meas.vtrue_fps, meas.qbar_psf, positions
+        )
+        free = inv.free_accel_radps2(p, q, r, moment)
+        kp, ki = self._kp, self._ki
+        m_alloc = np.array(
+            (
+                accel[0] - kp[0] * e2[0] - ki[0] * e1[0] - net_out[0] - free[0],
+                accel[1] - kp[1] * e2[1] - ki[1] * e1[1] - net_out[1] - free[1],
+                accel[2] - kp[2] * e2[2] - ki[2] * e1[2] - net_out[2] - free[2],
+            )
+        )
+        b_all = inv.effectiveness_radps2(meas.qbar_psf)
+
+        # allocation within the tighter of position and per-frame rate limits
+        previous = self._previous_cmd
+        lower, upper = frame_bounds(previous, self._min_rad, self._max_rad, self._step_rad)
+        if any_held:
+            columns = self._free_columns
+            held = self._held
+            demand = m_alloc - b_all[:, held] @ controlled_pos[held]
+            solution, fallback, saturated = self._allocator.solve(
+                b_all[:, columns], demand, lower[columns], upper[columns], previous[columns],
+                columns,
+            )  # fmt: skip
+            surface_cmd = controlled_pos.copy()
+            surface_cmd[columns] = solution
+        else:
+            surface_cmd, fallback, saturated = self._allocator.solve_scaled(
+                b_all, meas.qbar_psf, m_alloc, lower, upper, previous
+            )
+
+        # hedge from the actuator model, then integrators and references
+        hedge = (m_alloc - b_all @ self._actuators.advance(surface_cmd)).tolist()
+        hedge_t = (hedge[0], hedge[1], hedge[2])
+        if saturated:
+            residual = (m_alloc - b_all @ surface_cmd).tolist()
+        else:
+            residual = _ZERO3
+        self._pi.advance(e2, residual, self._config.dt_s)
+        self._references.advance(command, hedge_t, self._config.dt_s)
+        if any_held:  # next frame's rate-limit origin stays inside the position limits
+            surface_cmd_next = np.minimum(np.maximum(surface_cmd, self._min_rad), self._max_rad)
+            self._previous_cmd = surface_cmd_next
+        else:
+            self._previous_cmd = surface_cmd
+
+        return ControlOutput(  # positional, in field order: measurably cheaper per frame
+            tuple(surface_cmd.tolist()),  # surface_cmd_rad
+            refs,  # ref_radps
+            e2,  # error_radps
+            hedge_t,  # hedge_radps2
+            net_out,  # net_out_radps2
+            counts,  # node_count
+            saturated,
+            cap_hit,  # node_cap_hit
+            fallback,  # alloc_fallback
+        )
+
+    # --- helpers -----------------------------------------------------------------------
+    def _lyapunov_terms(
+        self, e1: list[float], e2: tuple[float, float, float]
+    ) -> tuple[list[float], list[float], list[float]]:
+        """``e^T P e``, ``B^T P e`` and ``|e|`` per axis for ``e = [e1, e2]``."""
+        v0 = [0.0, 0.0, 0.0]
+        bpe = [0.0, 0.0, 0.0]
+        norm = [0.0, 0.0, 0.0]
+        for a, (p00, p01, p11) in enumerate(self._p_entries):
+            x1 = e1[a]
+            x2 = e2[a]
+            v0[a] = p00 * x1 * x1 + 2.0 * p01 * x1 * x2 + p11 * x2 * x2
+            bpe[a] = p01 * x1 + p11 * x2
+            norm[a] = math.sqrt(x1 * x1 + x2 * x2)
+        return v0, bpe, norm
+
+    def _start(self, rates: tuple[float, float, float], controlled_pos: np.ndarray) -> None:
+        self._references.reset(rates)
+        clipped = np.minimum(np.maximum(controlled_pos, self._min_rad), self._max_rad)
+        self._actuators.reset(clipped)
+        self._previous_cmd = clipped
+        self._reinit_mask[:] = False
+        self._update_held()
+        self._started = True
+
+    def _reinit(self, controlled_pos: np.ndarray) -> None:
+        mask = self._reinit_mask
+        clipped = np.minimum(np.maximum(controlled_pos, self._min_rad), self._max_rad)
+        self._actuators.hold(mask, clipped)
+        self._previous_cmd = self._previous_cmd.copy()
+        self._previous_cmd[mask] = clipped[mask]
+        self._reinit_mask[:] = False
+        self._update_held()
+
+    def _update_held(self) -> None:
+        self._held = ~self._available
+        self._any_held = bool(self._held.any())
+        self._free_columns = np.flatnonzero(self._available)
+        self._availability_changed = False
+
+    def _hold_output(self, controlled_pos: np.ndarray) -> ControlOutput:
+        if self._started:
+            command = self._previous_cmd.copy()
+        else:
+            command = np.where(np.isfinite(controlled_pos), controlled_pos, 0.0)
+        command[~self._available] = np.where(np.isfinite(controlled_pos), controlled_pos, command)[
+            ~self._available
+        ]
+        counts = self._networks.node_counts() if self._networks is not None else (0, 0, 0)
+        refs = self._references.rates_radps() if self._started else (0.0, 0.0, 0.0)
+        return ControlOutput(
+            surface_cmd_rad=tuple(command.tolist()),
+            ref_radps=refs,
+            error_radps=(0.0, 0.0, 0.0),
+            hedge_radps2=(0.0, 0.0, 0.0),
+            net_out_radps2=(0.0, 0.0, 0.0),
+            node_count=tuple(counts),
+            saturated=False,
+            node_cap_hit=False,
+            alloc_fallback=True,
+        )
+
+
+#: Fields that change a network's structure: changing one restarts the networks.
+_NETWORK_STRUCTURE_FIELDS = (
+    "mode", "dt_s", "sigma_radps", "max_nodes", "fixed_half_range_radps", "fixed_grid_shape",
+    "fixed_sigma_radps",
+)  # fmt: skip
+
+
+def _network_structure_changed(old: ControllerConfig | None, new: ControllerConfig) -> bool:
+    if old is None:
+        return True
+    return any(getattr(old, name) != getattr(new, name) for name in _NETWORK_STRUCTURE_FIELDS)
+
+
+def _retune_networks(networks: RBFNetworks, config: ControllerConfig) -> None:
+    """Apply the learning parameters of ``config`` to running networks (nodes kept)."""
+    fixed = config.mode == "di+rbf"
+    networks.retune(
+        gamma=config.fixed_gamma if fixed else config.gamma,
+        error_bound=config.error_bound_radps,
+        add_steps=config.add_steps,
+        prune_steps=config.prune_steps,
+        prune_floor=config.prune_floor,
+        init_weight_gain_1ps=config.init_weight_gain_1ps,
+    )
+
+
+def _validate_components(model: OnboardModel, config: ControllerConfig) -> None:
+    """Build the parts that can reject a configuration, so errors surface at once."""
+    scaled_model(model, config.onboard_scales)
+    PIChannels(config.kp_1ps, config.ki_1ps2, config.integral_limit_rad)
+    Allocator(
+        np.array(config.effort_weights),
+        config.effort_gain,
+        config.qp_solver,
+        config.qp_via_qpsolvers,
+    )
+    ReferenceModels(
+        config.roll_tau_s,
+        config.pitch_wn_radps,
+        config.pitch_zeta,
+        config.yaw_wn_radps,
+        config.yaw_zeta,
+    )
+    _build_networks(config)
+
+
+def _build_networks(config: ControllerConfig) -> RBFNetworks | None:
+    if config.mode == "di":
+        return None
+    if config.mode == "di+rbf":
+        return RBFNetworks.fixed_grid(
+            3,
+            config.fixed_half_range_radps,
+            config.fixed_grid_shape,
+            sigma=config.fixed_sigma_radps,
+            gamma=config.fixed_gamma,
+            error_bound=config.error_bound_radps,
+            dt_s=config.dt_s,
+        )
+    return RBFNetworks.self_organizing_networks(
+        3,
+        3,
+        sigma=config.sigma_radps,
+        gamma=config.gamma,
+        error_bound=config.error_bound_radps,
+        dt_s=config.dt_s,
+        max_nodes=config.max_nodes,
+        add_steps=config.add_steps,
+        prune_steps=config.prune_steps,
+        prune_floor=config.prune_floor,
+        init_weight_gain_1ps=config.init_weight_gain_1ps,
+    )
+
+
+def _finite3(a: float, b: float, c: float) -> bool:
+    return math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
+
+
+__all__ = ["MODES", "Controller", "ControllerConfig"]

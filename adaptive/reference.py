@@ -1,0 +1,150 @@
+"""Hedged reference models of the three rate channels (paper Sec. V.A and V.D).
+
+Roll is a first-order roll-subsidence model, pitch a second-order short-period model and
+yaw a second-order Dutch-roll model. Each is driven by the pilot's rate command and by the
+pseudo-control hedge ``v_h`` (rad/s^2): the reference rate integrates its own acceleration
+minus the hedge, so the reference only asks for what the actuators could deliver and neither
+the integrator nor the adaptation sees saturation or actuator lag as tracking error.
+
+The acceleration fed forward into the pseudo-control is the *unhedged* model acceleration at
+the current (hedged) reference state, as in pseudo-control hedging (Johnson and Calise).
+"""
+
+from __future__ import annotations
+
+
+class FirstOrderReference:
+    """First-order rate reference ``w_ref' = (w_cmd - w_ref) / tau - v_h``.
+
+    Parameters
+    ----------
+    tau_s : float
+        Time constant (s), positive.
+    """
+
+    def __init__(self, tau_s: float) -> None:
+        if not tau_s > 0.0:
+            raise ValueError(f"reference time constant must be positive, got {tau_s}")
+        self.tau_s = tau_s
+        self.rate_radps = 0.0
+
+    def reset(self, rate_radps: float) -> None:
+        """Start at ``rate_radps`` with zero acceleration."""
+        self.rate_radps = rate_radps
+
+    def accel_radps2(self, cmd_radps: float) -> float:
+        """Unhedged reference acceleration at the current state (rad/s^2)."""
+        return (cmd_radps - self.rate_radps) / self.tau_s
+
+    def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
+        """Integrate one frame (explicit Euler) with the hedge subtracted."""
+        self.rate_radps += dt_s * (self.accel_radps2(cmd_radps) - hedge_radps2)
+
+
+class SecondOrderReference:
+    """Second-order rate reference with natural frequency ``wn`` and damping ``zeta``.
+
+    States are the reference rate ``w`` and its model acceleration ``a``::
+
+        w' = a - v_h
+        a' = wn^2 (w_cmd - w) - 2 zeta wn a
+
+    Parameters
+    ----------
+    wn_radps : float
+        Natural frequency (rad/s), positive.
+    zeta : float
+        Damping ratio, positive.
+    """
+
+    def __init__(self, wn_radps: float, zeta: float) -> None:
+        if not (wn_radps > 0.0 and zeta > 0.0):
+            raise ValueError(f"reference wn and zeta must be positive, got {wn_radps}, {zeta}")
+        self.wn_radps = wn_radps
+        self.zeta = zeta
+        self.rate_radps = 0.0
+        self.model_accel_radps2 = 0.0
+
+    def reset(self, rate_radps: float) -> None:
+        """Start at ``rate_radps`` with zero acceleration."""
+        self.rate_radps = rate_radps
+        self.model_accel_radps2 = 0.0
+
+    def accel_radps2(self, cmd_radps: float) -> float:
+        """Unhedged reference acceleration at the current state (rad/s^2)."""
+        return self.model_accel_radps2
+
+    def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
+        """Integrate one frame (explicit Euler) with the hedge subtracted."""
+        wn = self.wn_radps
+        jerk = wn * wn * (cmd_radps - self.rate_radps) - 2.0 * self.zeta * wn * (
+            self.model_accel_radps2
+        )
+        self.rate_radps += dt_s * (self.model_accel_radps2 - hedge_radps2)
+        self.model_accel_radps2 += dt_s * jerk
+
+
+class ReferenceModels:
+    """The three channel reference models: roll first order, pitch and yaw second order.
+
+    Parameters
+    ----------
+    roll_tau_s : float
+        Roll-subsidence time constant.
+    pitch_wn_radps, pitch_zeta : float
+        Short-period natural frequency and damping.
+    yaw_wn_radps, yaw_zeta : float
+        Dutch-roll natural frequency and damping.
+    """
+
+    def __init__(
+        self,
+        roll_tau_s: float,
+        pitch_wn_radps: float,
+        pitch_zeta: float,
+        yaw_wn_radps: float,
+        yaw_zeta: float,
+    ) -> None:
+        self.channels: tuple[FirstOrderReference, SecondOrderReference, SecondOrderReference] = (
+            FirstOrderReference(roll_tau_s),
+            SecondOrderReference(pitch_wn_radps, pitch_zeta),
+            SecondOrderReference(yaw_wn_radps, yaw_zeta),
+        )
+
+    def reset(self, rates_radps: tuple[float, float, float]) -> None:
+        """Start every channel at the given rates with zero acceleration."""
+        for channel, rate in zip(self.channels, rates_radps, strict=True):
+            channel.reset(rate)
+
+    def copy_state(self, other: ReferenceModels) -> None:
+        """Take over the states (rates and model accelerations) of ``other``."""
+        for mine, theirs in zip(self.channels, other.channels, strict=True):
+            mine.rate_radps = theirs.rate_radps
+            if isinstance(mine, SecondOrderReference) and isinstance(theirs, SecondOrderReference):
+                mine.model_accel_radps2 = theirs.model_accel_radps2
+
+    def rates_radps(self) -> tuple[float, float, float]:
+        """Current reference rates (roll, pitch, yaw)."""
+        roll, pitch, yaw = self.channels
+        return (roll.rate_radps, pitch.rate_radps, yaw.rate_radps)
+
+    def accels_radps2(self, cmd_radps: tuple[float, float, float]) -> tuple[float, float, float]:
+        """Unhedged reference accelerations at the current states."""
+        roll, pitch, yaw = self.channels
+        return (
+            (cmd_radps[0] - roll.rate_radps) / roll.tau_s,
+            pitch.model_accel_radps2,
+            yaw.model_accel_radps2,
+        )
+
+    def advance(
+        self,
+        cmd_radps: tuple[float, float, float],
+        hedge_radps2: tuple[float, float, float],
+        dt_s: float,
+    ) -> None:
+        """Integrate every channel one frame with its hedge."""
+        roll, pitch, yaw = self.channels
+        roll.advance(cmd_radps[0], hedge_radps2[0], dt_s)
+        pitch.advance(cmd_radps[1], hedge_radps2[1], dt_s)
+        yaw.advance(cmd_radps[2], hedge_radps2[2], dt_s)

@@ -1,0 +1,140 @@
+"""Constrained allocation: limits, pseudo-inverse agreement, solver choice, fallback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from adaptive.allocation import Allocator, frame_bounds, weighted_pinv_solution
+from adaptive.inversion import Inversion
+from adaptive.types import CONTROLLED_SURFACES
+
+QBAR_PSF = 445.0
+DT_S = 0.01
+
+
+@pytest.fixture
+def setup(model):
+    b = Inversion(model, CONTROLLED_SURFACES).effectiveness_radps2(QBAR_PSF)
+    lim = [model.limits[s] for s in CONTROLLED_SURFACES]
+    lo = np.array([x.min_rad for x in lim])
+    hi = np.array([x.max_rad for x in lim])
+    rate = np.array([x.rate_radps for x in lim])
+    return b, lo, hi, rate
+
+
+def test_effectiveness_magnitudes_are_f15_like(setup) -> None:
+    b, *_ = setup
+    # roll per rad of right aileron TED: qbar S b Cl / Ixx-ish, about -15 rad/s^2
+    assert -20.0 < b[0, 1] < -10.0
+    assert b[1, 2] < 0.0 and b[1, 3] < 0.0  # stabilators nose down
+    assert b[2, 4] < 0.0  # rudder TEL -> nose left
+
+
+def test_unsaturated_answer_is_the_weighted_pseudo_inverse(setup) -> None:
+    b, lo, hi, rate = setup
+    weights = np.array([1.0, 1.0, 2.0, 2.0, 1.0, 1.0])
+    alloc = Allocator(weights, 1e-6)
+    m = np.array([0.5, -0.3, 0.1])
+    lower, upper = np.full(6, -1.0), np.full(6, 1.0)
+    x, fallback, _ = alloc.solve(b, m, lower, upper, np.zeros(6))
+    assert not fallback
+    expected = weighted_pinv_solution(b, m, weights)
+    assert np.all(np.abs(expected) < 0.5)  # really unsaturated
+    np.testing.assert_allclose(b @ x, m, atol=1e-6)
+    np.testing.assert_allclose(x, expected, atol=1e-5)
+
+
+def test_every_limit_is_respected(setup) -> None:
+    b, lo, hi, rate = setup
+    alloc = Allocator(np.ones(6), 1e-3)
+    rng = np.random.default_rng(3)
+    previous = np.zeros(6)
+    for _ in range(300):
+        m = rng.normal(scale=5.0, size=3)
+        lower, upper = frame_bounds(previous, lo, hi, rate * DT_S)
+        x, fallback, _ = alloc.solve(b, m, lower, upper, previous)
+        assert not fallback
+        assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
+        assert np.all(np.abs(x - previous) <= rate * DT_S + 1e-12)
+        previous = x
+    # a large demand ends up at position limits, with a residual
+    previous = hi.copy()
+    x, _, _ = alloc.solve(b, np.array([-100.0, 0, 0]), *frame_bounds(previous, lo, hi, rate * 1.0),
+                       previous)  # fmt: skip
+    assert np.linalg.norm(b @ x - np.array([-100.0, 0, 0])) > 50.0
+    assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
+
+
+def test_qpsolvers_path_agrees_with_direct_daqp(setup) -> None:
+    b, lo, hi, rate = setup
+    direct = Allocator(np.ones(6), 1e-3)
+    routed = Allocator(np.ones(6), 1e-3, "daqp", via_qpsolvers=True)
+    lower, upper = frame_bounds(np.zeros(6), lo, hi, rate * DT_S)
+    m = np.array([3.0, -1.0, 0.5])
+    x1, f1, _ = direct.solve(b, m, lower, upper, np.zeros(6))
+    x2, f2, _ = routed.solve(b, m, lower, upper, np.zeros(6))
+    assert not f1 and not f2
+    np.testing.assert_allclose(x1, x2, atol=1e-7)
+
+
+def test_unknown_solver_is_a_clear_error() -> None:
+    with pytest.raises(ValueError, match="not available"):
+        Allocator(np.ones(6), 1e-3, "no-such-solver")
+
+
+def test_degenerate_and_failing_frames_fall_back_without_exceptions(setup) -> None:
+    b, lo, hi, rate = setup
+    alloc = Allocator(np.ones(6), 1e-3)
+    lower, upper = frame_bounds(np.zeros(6), lo, hi, rate * DT_S)
+    # zero effectiveness (qbar 0): defined answer within bounds
+    x, _, _ = alloc.solve(np.zeros((3, 6)), np.array([1.0, 1.0, 1.0]), lower, upper, np.zeros(6))
+    assert np.all(np.isfinite(x)) and np.all(x >= lower) and np.all(x <= upper)
+    # a broken problem (non-finite effectiveness) makes the solver fail: fallback, hold
+    bad = b.copy()
+    bad[0, 0] = np.nan
+    hold = np.full(6, 0.001)
+    x, fallback, _ = alloc.solve(bad, np.array([1.0, 0.0, 0.0]), lower, upper, hold)
+    assert fallback
+    assert np.all(np.isfinite(x)) and np.all(x >= lower) and np.all(x <= upper)
+    # the fallback itself: clipped weighted pseudo-inverse
+    m = np.array([50.0, 0.0, 0.0])
+    x, fallback = Allocator.fallback(b, m, lower, upper, np.zeros(6), np.ones(6))
+    assert fallback
+    np.testing.assert_allclose(x, np.clip(weighted_pinv_solution(b, m, np.ones(6)), lower, upper))
+    # no surfaces left in the problem
+    x, fallback, _ = alloc.solve(np.zeros((3, 0)), m, np.zeros(0), np.zeros(0), np.zeros(0))
+    assert x.shape == (0,) and not fallback
+
+
+def test_unconstrained_shortcut_is_the_qp_answer(model, setup) -> None:
+    b, lo, hi, rate = setup
+    per_psf = b / QBAR_PSF
+    alloc = Allocator(np.array([1.0, 1.0, 2.0, 2.0, 1.0, 1.0]), 1e-3)
+    alloc.prepare_unconstrained(per_psf)
+    rng = np.random.default_rng(5)
+    saturated_seen = 0
+    for _ in range(200):
+        # the previous command: a least-effort answer, as the allocator leaves them
+        previous = weighted_pinv_solution(b, rng.normal(scale=1.0, size=3), alloc.effort_weights)
+        lower, upper = frame_bounds(previous, lo, hi, rate * DT_S)
+        # half the demands are reachable within one frame, half are not
+        reach = rng.uniform(-1.0, 1.0, size=6) * rate * DT_S * (0.5 if _ % 2 else 3.0)
+        m = b @ (previous + reach)
+        fast = alloc.solve_scaled(b, QBAR_PSF, m, lower, upper, previous)
+        reference = alloc.solve(b, m, lower, upper, previous)
+        np.testing.assert_allclose(fast[0], reference[0], atol=1e-7)
+        assert fast[1:] == reference[1:]
+        saturated_seen += fast[2]
+    assert 0 < saturated_seen < 200  # both paths were exercised
+
+
+def test_unconstrained_shortcut_with_a_rank_deficient_model() -> None:
+    b = np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 2.0]])
+    alloc = Allocator(np.ones(3), 1e-6)
+    alloc.prepare_unconstrained(b)
+    x, fallback, saturated = alloc.solve_scaled(
+        b, 1.0, np.array([0.2, 5.0, 0.2]), -np.ones(3), np.ones(3), np.zeros(3)
+    )
+    assert not fallback and not saturated
+    np.testing.assert_allclose(x, [0.1, 0.1, 0.1], atol=1e-5)  # pitch is unreachable
