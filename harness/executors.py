@@ -1,0 +1,439 @@
+"""Where runs execute: a local process pool or a Dask cluster, behind one code path.
+
+Regression suites and Monte Carlo campaigns hand this module a list of :class:`RunSpec`
+(a card path, an output folder, a seed and overrides: plain strings and numbers, so nothing
+unpicklable crosses a process or network boundary). Each worker builds its own simulation
+from the card and the seed through :func:`harness.run.run_card_file`.
+
+Both back ends are :class:`concurrent.futures.Executor` objects:
+
+- by default a local :class:`~concurrent.futures.ProcessPoolExecutor` (``--workers N``,
+  ``spawn`` start method, so a worker never inherits the parent's threads or JSBSim state);
+- with ``--scheduler tcp://HOST:PORT`` the executor of a :class:`dask.distributed.Client`
+  connected to that scheduler. Run folders are written by the workers, so ``--out`` must be
+  on a file system every worker sees (it is, for a cluster on one machine); the metrics
+  always come back through the result.
+
+A run that raises is reported as an error and the others go on. A worker process that dies
+(a segfault, ``os._exit``, the out-of-memory killer) breaks a process pool; the pool is
+restarted and the runs that were in flight are re-run one at a time to find the one that
+killed it, which is reported as an error, so one crash never stops a suite.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from typing import Any
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+#: Verdicts a run can end with; ``ERROR`` means it produced no metrics (it raised, or its
+#: worker died), as opposed to ``ABORTED``, which the closed loop decided and recorded.
+STATUSES: tuple[str, ...] = ("PASS", "FAIL", "ABORTED", "ERROR")
+
+#: Metric fields that measure the machine rather than the flight; they differ between two
+#: runs of the same card and seed and are left out of every comparison.
+TIMING_FIELDS: frozenset[str] = frozenset({"wall_time_s", "realtime_factor"})
+
+# One simulation at a time per process: a Dask worker may run several threads, and the
+# runs are CPU-bound Python, so threads would only contend for the GIL and share JSBSim.
+_RUN_LOCK = threading.Lock()
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to execute: everything a worker needs to build it from scratch.
+
+    Parameters
+    ----------
+    run_id : str
+        Name of the run in reports (unique within a suite or campaign).
+    card_path : str
+        Path of the test card (absolute, so a worker in any folder finds it).
+    out_dir : str or None
+        Folder the run writes its telemetry, metrics and plots into (None: no files, the
+        metrics come back through the result only).
+    seed : int
+        Seed of the run.
+    overrides : tuple of (str, value)
+        Card overrides as ``(dotted.path, value)`` pairs, applied in order (values are
+        strings, parsed as YAML, or plain numbers).
+    plots : bool
+        Write the run's PNG plots (campaigns skip them: the telemetry is kept).
+    """
+
+    run_id: str
+    card_path: str
+    out_dir: str | None
+    seed: int = 0
+    overrides: tuple[tuple[str, Any], ...] = ()
+    plots: bool = True
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """How one run ended, as the parent process sees it.
+
+    Parameters
+    ----------
+    spec : RunSpec
+        The run.
+    metrics : dict or None
+        What ``metrics.json`` holds, or None when the run produced none.
+    error : str or None
+        Why the run produced no metrics (exception text and traceback, or the death of
+        its worker process); None otherwise.
+    wall_time_s : float
+        Time from submission to completion as seen by the parent (queueing included).
+    """
+
+    spec: RunSpec
+    metrics: dict[str, Any] | None
+    error: str | None = None
+    wall_time_s: float = 0.0
+
+    @property
+    def status(self) -> str:
+        """``PASS``, ``FAIL``, ``ABORTED`` or ``ERROR`` (no metrics)."""
+        if self.metrics is None:
+            return "ERROR"
+        verdict = str(self.metrics.get("verdict", "ERROR")).upper()
+        return verdict if verdict in STATUSES else "ERROR"
+
+    @property
+    def reason(self) -> str | None:
+        """One line saying why the run did not pass cleanly, or None."""
+        if self.error is not None:
+            return self.error.strip().splitlines()[-1] if self.error.strip() else "error"
+        if self.metrics is not None and self.metrics.get("abort_reason"):
+            return str(self.metrics["abort_reason"])
+        return None
+
+
+def execute_run(spec: RunSpec) -> dict[str, Any]:
+    """Worker entry point: build and fly one run, return its metrics.
+
+    Parameters
+    ----------
+    spec : RunSpec
+        The run to fly.
+
+    Returns
+    -------
+    dict
+        The run's metrics (the content of its ``metrics.json``).
+    """
+    from harness.run import run_card_file  # imported in the worker, not at module load
+
+    with _RUN_LOCK:
+        return run_card_file(
+            spec.card_path, spec.out_dir, spec.seed, dict(spec.overrides) or None,
+            plots=spec.plots,
+        )
+
+
+@dataclass(frozen=True)
+class Completed:
+    """One finished call of :func:`map_unordered`: the item's index and value or error."""
+
+    index: int
+    value: Any = None
+    error: str | None = None
+    wall_time_s: float = 0.0
+
+
+def _worker_count(workers: int | None) -> int:
+    if workers is None:
+        return max(1, os.cpu_count() or 1)
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    return workers
+
+
+def workers_for(workers: int | None, n_runs: int) -> int:
+    """Local worker processes for ``n_runs`` runs: as asked (default one per CPU), never
+    more than there are runs."""
+    return max(1, min(_worker_count(workers), n_runs))
+
+
+@dataclass
+class Pool:
+    """An executor with a known number of slots: a local process pool or a Dask cluster.
+
+    Use it as a context manager. Exactly one of the two back ends is used: a Dask
+    scheduler when ``scheduler`` is given, otherwise a local process pool.
+
+    Parameters
+    ----------
+    workers : int or None
+        Worker processes of the local pool (default: one per CPU). Ignored with a
+        scheduler, whose cluster decides.
+    scheduler : str or None
+        Address of a Dask scheduler, e.g. ``tcp://127.0.0.1:8786``.
+    connect_timeout_s : float
+        How long to try reaching the scheduler before giving up.
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+    connect_timeout_s: float = 10.0
+    _executor: cf.Executor | None = field(default=None, init=False, repr=False)
+    _client: Any = field(default=None, init=False, repr=False)
+    slots: int = field(default=1, init=False)
+
+    def open(self) -> Pool:
+        """Start the local pool or connect to the scheduler (once; later calls do nothing).
+
+        Raises
+        ------
+        ValueError
+            A worker count below 1.
+        ConnectionError
+            The scheduler cannot be reached.
+        """
+        if self._executor is None:
+            if self.scheduler:
+                self._connect()
+            else:
+                self.slots = _worker_count(self.workers)
+                self._executor = self._new_process_pool()
+        return self
+
+    def __enter__(self) -> Pool:
+        return self.open()
+
+    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
+        self.close(cancel=exc_type is not None)
+
+    @property
+    def description(self) -> str:
+        """One line saying where the runs execute."""
+        if self.scheduler:
+            return f"Dask cluster at {self.scheduler} ({self.slots} worker threads)"
+        return f"local process pool ({self.slots} worker{'s' if self.slots != 1 else ''})"
+
+    def _connect(self) -> None:
+        from dask.distributed import Client
+
+        try:
+            self._client = Client(self.scheduler, timeout=f"{self.connect_timeout_s}s",
+                                  set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConnectionError(
+                f"cannot reach the Dask scheduler at {self.scheduler}: {exc}"
+            ) from exc
+        self.slots = max(1, sum(self._client.nthreads().values()))
+        # pure=False: two identical specs are two runs, never one cached result.
+        self._executor = self._client.get_executor(pure=False)
+
+    def _new_process_pool(self) -> cf.ProcessPoolExecutor:
+        return cf.ProcessPoolExecutor(
+            max_workers=self.slots, mp_context=multiprocessing.get_context("spawn")
+        )
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
+        """Submit ``fn(*args)``; see :meth:`concurrent.futures.Executor.submit`."""
+        if self._executor is None:
+            raise RuntimeError("the pool is not open; use it as a context manager")
+        return self._executor.submit(fn, *args)
+
+    def restart(self) -> None:
+        """Replace a broken local process pool by a fresh one."""
+        if self._client is not None:
+            return
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+        self._executor = self._new_process_pool()
+
+    def close(self, *, cancel: bool = False) -> None:
+        """Shut the executor down (cancelling queued calls when ``cancel``)."""
+        if isinstance(self._executor, cf.ProcessPoolExecutor):
+            self._executor.shutdown(wait=not cancel, cancel_futures=True)
+        elif self._executor is not None:  # Dask's executor: no cancel_futures argument
+            self._executor.shutdown(wait=not cancel)
+        self._executor = None
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+
+
+_DIED = (
+    "worker process died (terminated abruptly: a crash in native code, os._exit, "
+    "or the out-of-memory killer)"
+)
+
+
+def _error_text(exc: BaseException) -> str:
+    return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)).rstrip()
+
+
+def _isolate(
+    pool: Pool, fn: Callable[..., Any], suspects: list[tuple[int, Any, float]]
+) -> Iterator[Completed]:
+    """Re-run, one at a time, the calls that were in flight when the pool broke."""
+    for index, item, _ in suspects:
+        start = time.perf_counter()
+        future = pool.submit(fn, item)
+        try:
+            value = future.result()
+        except BrokenProcessPool:
+            pool.restart()
+            yield Completed(index, error=_DIED, wall_time_s=time.perf_counter() - start)
+        except Exception as exc:  # reported as that run's error
+            yield Completed(index, error=_error_text(exc), wall_time_s=time.perf_counter() - start)
+        else:
+            yield Completed(index, value=value, wall_time_s=time.perf_counter() - start)
+
+
+def map_unordered(
+    pool: Pool, fn: Callable[[Any], Any], items: Sequence[Any]
+) -> Iterator[Completed]:
+    """Call ``fn(item)`` for every item on the pool; yield each result as it completes.
+
+    At most ``pool.slots`` calls are in flight at a time. An exception raised by a call is
+    yielded as that item's error; a worker that dies is isolated (see the module notes).
+
+    Parameters
+    ----------
+    pool : Pool
+        An open pool.
+    fn : callable
+        A picklable function of one argument (module-level).
+    items : sequence
+        Picklable arguments.
+
+    Yields
+    ------
+    Completed
+        One per item, in completion order.
+    """
+    pending = deque(enumerate(items))
+    in_flight: dict[cf.Future, tuple[int, Any, float]] = {}
+    while pending or in_flight:
+        while pending and len(in_flight) < pool.slots:
+            index, item = pending[0]
+            try:
+                future = pool.submit(fn, item)
+            except BrokenProcessPool:
+                # A worker died since the last wait: the calls in flight report it below;
+                # with none in flight there is nobody to blame, so start afresh.
+                if not in_flight:
+                    pool.restart()
+                    continue
+                break
+            pending.popleft()
+            in_flight[future] = (index, item, time.perf_counter())
+        done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+        suspects: list[tuple[int, Any, float]] = []
+        for future in done:
+            index, item, start = in_flight.pop(future)
+            elapsed = time.perf_counter() - start
+            try:
+                value = future.result()
+            except BrokenProcessPool:
+                suspects.append((index, item, start))
+            except Exception as exc:  # reported as that run's error
+                yield Completed(index, error=_error_text(exc), wall_time_s=elapsed)
+            else:
+                yield Completed(index, value=value, wall_time_s=elapsed)
+        if suspects:
+            # Every call still in flight went down with the pool.
+            for future, entry in in_flight.items():
+                if future.done() and future.exception() is None:
+                    yield Completed(entry[0], value=future.result(),
+                                    wall_time_s=time.perf_counter() - entry[2])
+                else:
+                    suspects.append(entry)
+            in_flight.clear()
+            pool.restart()
+            if len(suspects) == 1:
+                index, _, start = suspects[0]
+                yield Completed(index, error=_DIED, wall_time_s=time.perf_counter() - start)
+            else:
+                yield from _isolate(pool, fn, sorted(suspects, key=lambda s: s[0]))
+
+
+def _progress(label: str, enabled: bool) -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[tally]}"),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        disable=not enabled,
+        transient=False,
+    )
+
+
+def run_specs(
+    specs: Sequence[RunSpec],
+    pool: Pool,
+    *,
+    on_outcome: Callable[[RunOutcome], None] | None = None,
+    label: str = "runs",
+    progress: bool = True,
+) -> list[RunOutcome]:
+    """Execute runs on a pool with a progress bar; return their outcomes in spec order.
+
+    Parameters
+    ----------
+    specs : sequence of RunSpec
+        The runs.
+    pool : Pool
+        An open pool.
+    on_outcome : callable, optional
+        Called in this process with each outcome as soon as its run finishes (campaigns
+        write their results there, so an interruption loses nothing finished).
+    label : str
+        Text in front of the progress bar.
+    progress : bool
+        Show a progress bar with an ETA on stderr.
+
+    Returns
+    -------
+    list of RunOutcome
+        One per spec, in the order of ``specs``.
+    """
+    outcomes: list[RunOutcome | None] = [None] * len(specs)
+    tally = dict.fromkeys(STATUSES, 0)
+    with _progress(label, progress) as bar:
+        task = bar.add_task(label, total=len(specs), tally="")
+        for done in map_unordered(pool, execute_run, specs):
+            outcome = RunOutcome(
+                spec=specs[done.index],
+                metrics=done.value if done.error is None else None,
+                error=done.error,
+                wall_time_s=done.wall_time_s,
+            )
+            outcomes[done.index] = outcome
+            tally[outcome.status] += 1
+            if on_outcome is not None:
+                on_outcome(outcome)
+            text = " ".join(f"{k.lower()} {v}" for k, v in tally.items() if v)
+            bar.update(task, advance=1, tally=text)
+    return [o for o in outcomes if o is not None]
+
+
+def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
+    """Metrics without the fields that measure the machine (see :data:`TIMING_FIELDS`)."""
+    return {k: v for k, v in metrics.items() if k not in TIMING_FIELDS}

@@ -1,0 +1,439 @@
+"""``harness regress``: run a regression suite in parallel and write its report.
+
+::
+
+    harness regress SUITE --out DIR [--workers N | --scheduler tcp://HOST:PORT]
+                    [--baseline FILE [--update-baseline]] [--tolerance PATTERN=abs:X,rel:Y ...]
+    harness regress --suite paper --out DIR
+
+SUITE is a folder of cards (each flown once, expected to pass) or a suite file (see
+:mod:`harness.suite` for its format: runs with overrides and controllers, expected verdicts,
+claims to check); ``--suite NAME`` names a suite shipped in ``harness/suites/NAME.yaml``.
+Every card and override is validated before anything runs. The runs execute on a local
+process pool (``--workers``, default one per CPU) or a Dask cluster (``--scheduler``), with a
+progress bar and an ETA. A run that crashes or aborts is reported as such and the others go on.
+
+Writes into DIR:
+
+- ``runs/<run id>/``: each run's telemetry, metrics and plots (as ``harness run``);
+- ``summary.json``: one entry per run with its status and metrics, the claims, the baseline
+  comparison (format ``nf15b-harness-summary`` version 1);
+- ``junit.xml``: one test case per run; a run that did not end as expected is a
+  ``<failure>``, a run that crashed an ``<error>``, a baseline regression a ``<failure
+  type="regression">``;
+- ``report.html``: self-contained report (tables, findings, baseline deltas, figures).
+
+Exit codes: 0 every run ended as expected and nothing regressed; 1 a run failed, aborted or
+crashed against its expectation; 3 a metric regressed against the baseline (every run as
+expected otherwise); 2 bad input (suite, card, override, baseline or tolerance), nothing run;
+130 interrupted (Ctrl-C).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import os
+import re
+import sys
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.baseline import (
+    DEFAULT_TOLERANCES,
+    BaselineError,
+    Comparison,
+    Tolerance,
+    compare,
+    load_baseline,
+    make_baseline,
+    parse_tolerance,
+    tolerance_table,
+    write_baseline,
+)
+from harness.cli import UserError
+from harness.executors import Pool, RunOutcome, RunSpec, run_specs, workers_for
+from harness.report import write_suite_report
+from harness.suite import Suite, SuiteRun, evaluate_claims, resolve_suite
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+EXIT_REGRESSION = 3
+EXIT_INTERRUPTED = 130
+EXIT_MEANINGS = {
+    EXIT_OK: "every run ended as expected, no regression",
+    EXIT_FAILED: "a run failed, aborted or crashed against its expectation",
+    EXIT_REGRESSION: "a metric regressed against the baseline",
+}
+SUMMARY_FORMAT = "nf15b-harness-summary"
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``harness regress``."""
+    parser.add_argument("suite_path", nargs="?", metavar="SUITE",
+                        help="folder of cards, or a suite YAML file")
+    parser.add_argument("--suite", dest="suite_name", metavar="NAME",
+                        help="a shipped suite (harness/suites/NAME.yaml), e.g. paper")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR",
+                        help="output folder (summary.json, junit.xml, report.html, runs/)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N",
+                       help="local worker processes (default: one per CPU)")
+    where.add_argument("--scheduler", metavar="URL",
+                       help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    parser.add_argument("--baseline", type=Path, metavar="FILE",
+                        help="compare each run's metrics with this baseline file")
+    parser.add_argument("--update-baseline", action="store_true",
+                        help="write the baseline FILE from this run of the suite")
+    parser.add_argument("--tolerance", action="append", default=[], metavar="PATTERN=SPEC",
+                        help="tolerance of metrics matching a glob, e.g. "
+                             "'max_error_dps.*=abs:0.1,rel:0.05' (repeatable; last match wins)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.epilog = ("exit codes: 0 all as expected; 1 a run failed/aborted/crashed; "
+                     "3 regression against the baseline; 2 bad input")
+
+
+@dataclass(frozen=True)
+class SuiteResult:
+    """What a suite run produced: its summary (as written to ``summary.json``), exit code."""
+
+    summary: dict[str, Any]
+    exit_code: int
+    out_dir: Path
+
+
+def validate_cards(suite: Suite) -> None:
+    """Load every card of the suite with its overrides, before anything runs.
+
+    Raises
+    ------
+    UserError
+        The first card or override that does not validate (file, field, reason).
+    """
+    from harness.cards.loader import apply_overrides, load_card
+
+    cards: dict[Path, Any] = {}
+    for run in suite.runs:
+        if run.card_path not in cards:
+            cards[run.card_path] = load_card(run.card_path)
+        if run.overrides:
+            apply_overrides(cards[run.card_path], dict(run.overrides), source=str(run.card_path))
+
+
+def run_dir_name(run_id: str) -> str:
+    """Folder name of a run under ``runs/`` (``stab_lock/di+rbf`` -> ``stab_lock__di+rbf``)."""
+    return re.sub(r"[^A-Za-z0-9._+\-]", "_", run_id.replace("/", "__"))
+
+
+def _spec(run: SuiteRun, out_dir: Path) -> RunSpec:
+    return RunSpec(
+        run_id=run.run_id,
+        card_path=str(run.card_path),
+        out_dir=str((out_dir / "runs" / run_dir_name(run.run_id)).resolve()),
+        seed=run.seed,
+        overrides=tuple((k, v) for k, v in run.overrides),
+    )
+
+
+def _is_crash(outcome: RunOutcome) -> bool:
+    reason = outcome.reason or ""
+    return outcome.status == "ERROR" or reason.startswith("crash")
+
+
+def _record(run: SuiteRun, outcome: RunOutcome, out_dir: Path) -> dict[str, Any]:
+    metrics = outcome.metrics
+    status = outcome.status
+    as_expected = status != "ERROR" and run.expect in ("ANY", status) and not (
+        _is_crash(outcome) and run.expect != "ABORTED")
+    return {
+        "id": run.run_id,
+        "card": str(run.card_path),
+        "card_name": (metrics or {}).get("card") or run.card_path.stem,
+        "controller": (metrics or {}).get("controller") or run.controller,
+        "seed": run.seed,
+        "overrides": dict(run.overrides),
+        "group": run.group,
+        "expect": run.expect,
+        "status": status,
+        "as_expected": as_expected,
+        "crashed": _is_crash(outcome),
+        "reason": outcome.reason,
+        "error": outcome.error,
+        "out_dir": os.path.relpath(outcome.spec.out_dir, out_dir.resolve()),
+        "wall_time_s": outcome.wall_time_s,
+        "metrics": metrics,
+    }
+
+
+def json_clean(value: Any) -> Any:
+    """A copy with non-finite floats as None (strict JSON) and tuples as lists."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(k): json_clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_clean(v) for v in value]
+    return value
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Write JSON atomically (temp file, then rename)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n",
+                   encoding="utf-8")
+    tmp.replace(path)
+
+
+def _baseline_section(comparison: Comparison | None, created_utc: str) -> dict[str, Any] | None:
+    if comparison is None:
+        return None
+    return {
+        "path": comparison.baseline_path,
+        "created_utc": created_utc,
+        "tolerances": tolerance_table(comparison.tolerances),
+        "regressions": [asdict(d) for d in comparison.regressions],
+        "regressed_runs": sorted(comparison.regressed_runs()),
+        "new_runs": list(comparison.new_runs),
+        "missing_runs": list(comparison.missing_runs),
+        "deltas": [asdict(d) for d in comparison.deltas],
+    }
+
+
+def exit_code_for(records: Sequence[Mapping[str, Any]], comparison: Comparison | None) -> int:
+    """0, 1 or 3 as documented in the module notes (failure outranks regression)."""
+    if any(not r["as_expected"] for r in records):
+        return EXIT_FAILED
+    if comparison is not None and comparison.regressions:
+        return EXIT_REGRESSION
+    return EXIT_OK
+
+
+def run_suite(
+    suite: Suite,
+    out_dir: Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    baseline_path: Path | None = None,
+    update_baseline: bool = False,
+    extra_tolerances: Sequence[tuple[str, Tolerance]] = (),
+    progress: bool = True,
+) -> SuiteResult:
+    """Run a suite and write ``summary.json``, ``junit.xml`` and ``report.html``.
+
+    Parameters
+    ----------
+    suite : Suite
+        The resolved suite (see :func:`harness.suite.resolve_suite`).
+    out_dir : Path
+        Output folder (created).
+    workers, scheduler
+        Where the runs execute (see :class:`harness.executors.Pool`).
+    baseline_path : Path, optional
+        Baseline to compare with (and to write with ``update_baseline``).
+    update_baseline : bool
+        Write the baseline from this suite run (runs without metrics are left out).
+    extra_tolerances : sequence of (pattern, Tolerance)
+        Applied after the defaults and the suite file's (last match wins).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    SuiteResult
+
+    Raises
+    ------
+    UserError
+        Bad cards, overrides or baseline; raised before anything runs.
+    """
+    if update_baseline and baseline_path is None:
+        raise UserError("--update-baseline needs --baseline FILE (where to write it)")
+    validate_cards(suite)
+    baseline = None
+    if baseline_path is not None and (not update_baseline or baseline_path.exists()):
+        try:
+            baseline = load_baseline(baseline_path)
+        except BaselineError as exc:
+            raise UserError(str(exc)) from None
+    tolerances = (*DEFAULT_TOLERANCES, *suite.tolerances, *extra_tolerances)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    specs = [_spec(run, out_dir) for run in suite.runs]
+    start = time.perf_counter()
+    try:
+        pool = Pool(workers=workers_for(workers, len(specs)), scheduler=scheduler).open()
+    except (ConnectionError, ValueError) as exc:
+        raise UserError(str(exc)) from None
+    with pool:
+        executor_text = pool.description
+        outcomes = run_specs(specs, pool, label=f"suite {suite.name}", progress=progress)
+    wall_time_s = time.perf_counter() - start
+    records = [_record(run, o, out_dir) for run, o in zip(suite.runs, outcomes, strict=True)]
+    by_id = {r["id"]: r for r in records}
+    results = {r["id"]: (r["status"], r["metrics"]) for r in records}
+    comparison = None
+    if baseline is not None:
+        comparison = compare(baseline, results, tolerances, baseline_path=str(baseline_path))
+        # With --update-baseline the new baseline accepts the changes: shown, not gated.
+        regressed = set() if update_baseline else comparison.regressed_runs()
+        for record in records:
+            record["regressions"] = [asdict(d) for d in comparison.for_run(record["id"])
+                                     if d.status in ("regressed", "missing")]
+            record["regressed"] = record["id"] in regressed
+    code = exit_code_for(records, None if update_baseline else comparison)
+    summary: dict[str, Any] = {
+        "format": SUMMARY_FORMAT,
+        "version": 1,
+        "suite": {"name": suite.name, "source": suite.source, "description": suite.description,
+                  "findings": suite.findings},
+        "created_utc": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "executor": executor_text,
+        "wall_time_s": wall_time_s,
+        "counts": _counts(records),
+        "exit_code": code,
+        "exit_meaning": EXIT_MEANINGS[code],
+        "runs": records,
+        "claims": evaluate_claims(suite.claims, by_id),
+        "baseline": _baseline_section(comparison, baseline["created_utc"] if baseline else ""),
+    }
+    if update_baseline and baseline_path is not None:
+        write_baseline(baseline_path, make_baseline(results, suite=suite.name))
+        if summary["baseline"] is None:
+            summary["baseline"] = {
+                "path": str(baseline_path), "created_utc": "", "deltas": [], "regressions": [],
+                "regressed_runs": [], "new_runs": [], "missing_runs": [],
+                "tolerances": tolerance_table(tolerances),
+            }
+        written = sum(1 for r in records if r["metrics"] is not None)
+        summary["baseline"]["updated"] = f"{written} run(s) written to {baseline_path}"
+    write_json(out_dir / "summary.json", summary)
+    (out_dir / "junit.xml").write_text(junit_xml(summary), encoding="utf-8")
+    write_suite_report(summary, out_dir)
+    return SuiteResult(summary=summary, exit_code=code, out_dir=out_dir)
+
+
+def _counts(records: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    counts = {k: 0 for k in ("PASS", "FAIL", "ABORTED", "ERROR")}
+    for r in records:
+        counts[r["status"]] += 1
+    counts["unexpected"] = sum(not r["as_expected"] for r in records)
+    counts["regressed"] = sum(bool(r.get("regressed")) for r in records)
+    return counts
+
+
+def _failed_criteria(metrics: Mapping[str, Any] | None) -> str:
+    lines = []
+    for c in (metrics or {}).get("criteria") or []:
+        mark = "pass" if c.get("passed") else "FAIL"
+        lines.append(f"{mark} {c.get('name')}: {c.get('value')} (limit {c.get('limit')} "
+                     f"{c.get('unit', '')})")
+    return "\n".join(lines)
+
+
+def junit_xml(summary: Mapping[str, Any]) -> str:
+    """JUnit XML of a suite summary: one ``<testcase>`` per run.
+
+    A run that did not end as expected is a ``<failure>`` (type ``FAIL`` or ``ABORTED``, or
+    the unexpected verdict), a crash (no metrics, or an abort reason starting ``crash``) an
+    ``<error>``, a baseline regression a ``<failure type="regression">`` listing the metrics.
+    """
+    name = summary["suite"]["name"]
+    runs = summary["runs"]
+    root = ET.Element("testsuites", name=f"harness regress {name}")
+    suite_el = ET.SubElement(root, "testsuite", name=name,
+                             timestamp=summary.get("created_utc", ""),
+                             time=f"{summary.get('wall_time_s', 0.0):.3f}")
+    props = ET.SubElement(suite_el, "properties")
+    ET.SubElement(props, "property", name="executor", value=str(summary.get("executor", "")))
+    ET.SubElement(props, "property", name="source", value=str(summary["suite"]["source"]))
+    failures = errors = 0
+    for run in runs:
+        metrics = run.get("metrics") or {}
+        case = ET.SubElement(
+            suite_el, "testcase", classname=f"{name}.{run.get('group') or run['id']}",
+            name=run["id"], time=f"{float(metrics.get('wall_time_s', run['wall_time_s'])):.3f}",
+        )
+        detail = _failed_criteria(metrics)
+        if not run["as_expected"]:
+            message = f"{run['status']} (expected {run['expect']})"
+            if run.get("reason"):
+                message += f": {run['reason']}"
+            if run.get("crashed"):
+                errors += 1
+                el = ET.SubElement(case, "error", message=message, type=run["status"])
+                el.text = run.get("error") or run.get("reason") or ""
+            else:
+                failures += 1
+                el = ET.SubElement(case, "failure", message=message, type=run["status"])
+                el.text = detail
+        elif run.get("regressed"):
+            failures += 1
+            lines = [f"{d['metric']}: {d['baseline']} -> {d['current']} "
+                     f"(allowed worsening {d['allowed']}, {d['tolerance']})"
+                     for d in run.get("regressions", [])]
+            el = ET.SubElement(case, "failure", type="regression",
+                               message=f"regression against the baseline: {len(lines)} metric(s)")
+            el.text = "\n".join(lines)
+        out = ET.SubElement(case, "system-out")
+        out.text = f"verdict {run['status']} (expected {run['expect']})\n{detail}"
+    for el in (root, suite_el):
+        el.set("tests", str(len(runs)))
+        el.set("failures", str(failures))
+        el.set("errors", str(errors))
+    suite_el.set("skipped", "0")
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def _print_result(result: SuiteResult) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    summary = result.summary
+    console = Console()
+    table = Table(title=f"suite {summary['suite']['name']}")
+    for column in ("run", "verdict", "expected", "reason"):
+        table.add_column(column)
+    colors = {"PASS": "green", "FAIL": "red", "ABORTED": "yellow", "ERROR": "magenta"}
+    for run in summary["runs"]:
+        verdict = f"[{colors[run['status']]}]{run['status']}[/]"
+        expect = run["expect"] + ("" if run["as_expected"] else " [red]✗[/]")
+        if run.get("regressed"):
+            expect += " [red]regressed[/]"
+        table.add_row(run["id"], verdict, expect, (run.get("reason") or "")[:80])
+    console.print(table)
+    for claim in summary["claims"]:
+        console.print(f"claim {claim['status']}: {claim['text']}")
+    console.print(f"wall time {summary['wall_time_s']:.1f} s on {summary['executor']}; "
+                  f"report {result.out_dir / 'report.html'}")
+    console.print(f"exit {result.exit_code}: {summary['exit_meaning']}")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run ``harness regress``."""
+    try:
+        extra = [parse_tolerance(t) for t in args.tolerance]
+    except BaselineError as exc:
+        raise UserError(str(exc)) from None
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    suite = resolve_suite(args.suite_path, args.suite_name)
+    try:
+        result = run_suite(
+            suite, args.out, workers=args.workers, scheduler=args.scheduler,
+            baseline_path=args.baseline, update_baseline=args.update_baseline,
+            extra_tolerances=extra, progress=not args.no_progress,
+        )
+    except KeyboardInterrupt:
+        print("harness regress: interrupted; no summary written (each finished run's folder "
+              f"under {args.out / 'runs'} is complete)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    _print_result(result)
+    return result.exit_code

@@ -1,0 +1,495 @@
+"""Regression suites: which cards to fly, how, what to expect, and which claims to check.
+
+A suite is a folder of cards (each flown once, expected to pass) or a suite file::
+
+    name: paper
+    description: Section VI of the paper on our model.
+    defaults:                 # optional; apply to every entry that does not say otherwise
+      seed: 0
+      expect: PASS
+    tolerances:               # optional; baseline tolerances (see harness.baseline)
+      "max_error_dps.*": {abs: 0.05, rel: 0.05}
+    runs:
+      - card: paper_stab_lock            # a shipped card's name, or a path relative to this file
+        id: stab_lock                    # optional (default: the card file's stem)
+        controllers: [di, di+rbf, di+sorbfn]   # optional: one run per mode, ids ID/MODE
+        expect: {di: FAIL}               # PASS | FAIL | ABORTED | ANY, or per mode
+        overrides: {"faults.0.angle_deg": -10}  # optional card overrides (dotted paths)
+        controller_overrides:            # optional, per mode, applied after overrides
+          di+rbf: {"criteria.3.limit": 36}
+        seed: 0
+        group: stab_lock                 # optional: runs of one group are overlaid in figures
+                                         # (default: the entry; entries of one card that set
+                                         # only controller.mode differently share a group)
+    findings: |                # optional free text, shown above the claims in the report
+      What this suite shows and how to read it (blank lines separate paragraphs).
+    claims:
+      - text: The SORBFN recovers from the stabilator failure with fewer than 15 nodes.
+        source: paper, Sec. VI.A
+        checks:
+          - "stab_lock/di+sorbfn: nodes_max < 15"
+          - "stab_lock/di+sorbfn: err_roll_dps < stab_lock/di+rbf: err_roll_dps"
+        note: free text shown under the numbers (analysis, why a claim does not hold)
+
+A check is ``LEFT OP RIGHT`` with OP one of ``< <= > >= == !=``; each side is a number, a
+word (compared with ``==``/``!=`` only, e.g. ``stab_lock/di: verdict == FAIL``), or a run's
+metric ``RUN: METRIC``, optionally scaled: ``0.5 * RUN: METRIC``. Metrics are the run's
+flattened ``metrics.json`` names (``max_error_dps.<criterion>.<axis>``,
+``node_count.<axis>.max``, ``criteria.<name>.value``, ``time_saturated_s``, ...) and these
+summaries: ``err_<axis>_dps`` (largest error of the axis over the criteria windows),
+``err_max_dps`` (over all axes), ``nodes_<axis>_max``, ``nodes_<axis>_final``, ``nodes_max``,
+and ``verdict``. A claim HOLDS when every check holds, DOES NOT HOLD when one fails, and
+CANNOT BE EVALUATED when a number is missing (a run that errored, a metric it lacks).
+"""
+
+from __future__ import annotations
+
+import operator
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from harness.baseline import Tolerance, flatten_metrics
+from harness.cli import UserError
+from harness.properties import AXES
+
+#: The card field that selects the controller (the suite's ``controllers:`` sets it).
+CONTROLLER_MODE_PATH = "controller.mode"
+CONTROLLER_MODES: tuple[str, ...] = ("di", "di+rbf", "di+sorbfn")
+EXPECTATIONS: tuple[str, ...] = ("PASS", "FAIL", "ABORTED", "ANY")
+
+
+class SuiteError(UserError):
+    """A suite that cannot be used; one line naming the file, the field and the reason."""
+
+
+# --- the file format ---------------------------------------------------------------------
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _upper(value: Any) -> Any:
+    if isinstance(value, str):
+        value = value.upper()
+        if value not in EXPECTATIONS:
+            raise ValueError(f"expect: {value!r} is not one of {', '.join(EXPECTATIONS)}")
+    return value
+
+
+class _ToleranceSpec(_Strict):
+    abs: float = Field(0.0, ge=0.0, allow_inf_nan=False)
+    rel: float = Field(0.0, ge=0.0, allow_inf_nan=False)
+
+
+class _Defaults(_Strict):
+    seed: int = Field(0, ge=0)
+    expect: str = "PASS"
+    overrides: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("expect", mode="before")
+    @classmethod
+    def _expect(cls, value: Any) -> Any:
+        return _upper(value)
+
+
+class _Entry(_Strict):
+    card: str
+    id: str | None = None
+    controllers: list[Literal["di", "di+rbf", "di+sorbfn"]] | None = None
+    overrides: dict[str, Any] = Field(default_factory=dict)
+    controller_overrides: dict[str, dict[str, Any]] = Field(default_factory=dict)
+    seed: int | None = Field(None, ge=0)
+    expect: str | dict[str, str] | None = None
+    group: str | None = None
+
+    @field_validator("expect", mode="before")
+    @classmethod
+    def _expect(cls, value: Any) -> Any:
+        if isinstance(value, dict):
+            return {str(k): _upper(v) for k, v in value.items()}
+        return _upper(value)
+
+    @field_validator("id", "group")
+    @classmethod
+    def _plain(cls, value: str | None) -> str | None:
+        if value is not None and not re.fullmatch(r"[A-Za-z0-9_.+\-/]+", value):
+            raise ValueError(f"{value!r}: use letters, digits and _ . + - / only")
+        return value
+
+
+class _Claim(_Strict):
+    text: str
+    checks: list[str] = Field(min_length=1)
+    source: str = ""
+    note: str = ""
+
+
+class _SuiteFile(_Strict):
+    name: str
+    description: str = ""
+    findings: str = ""
+    defaults: _Defaults = Field(default_factory=_Defaults)
+    tolerances: dict[str, _ToleranceSpec] = Field(default_factory=dict)
+    runs: list[_Entry] = Field(min_length=1)
+    claims: list[_Claim] = Field(default_factory=list)
+
+
+# --- the resolved suite ------------------------------------------------------------------
+@dataclass(frozen=True)
+class SuiteRun:
+    """One run of a suite, resolved: an absolute card path and its overrides."""
+
+    run_id: str
+    card_path: Path
+    overrides: tuple[tuple[str, Any], ...]
+    seed: int
+    expect: str
+    group: str
+    controller: str | None
+
+
+@dataclass(frozen=True)
+class Check:
+    """One parsed claim check: ``left op right``."""
+
+    expr: str
+    left: Operand
+    op: str
+    right: Operand
+
+
+@dataclass(frozen=True)
+class Operand:
+    """A number, a word, or ``scale * run: metric``."""
+
+    number: float | None = None
+    word: str | None = None
+    run_id: str | None = None
+    metric: str | None = None
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of a suite file, with its parsed checks."""
+
+    text: str
+    checks: tuple[Check, ...]
+    source: str = ""
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A resolved suite: its runs, claims and baseline tolerances."""
+
+    name: str
+    source: str
+    description: str
+    runs: tuple[SuiteRun, ...]
+    findings: str = ""
+    claims: tuple[Claim, ...] = ()
+    tolerances: tuple[tuple[str, Tolerance], ...] = field(default_factory=tuple)
+
+
+def shipped_suites_dir() -> Path:
+    """Folder of the suites shipped with the package (``harness/suites``)."""
+    return Path(str(resources.files("harness").joinpath("suites")))
+
+
+def shipped_suites() -> dict[str, Path]:
+    """Shipped suites by name (file stem)."""
+    folder = shipped_suites_dir()
+    return {p.stem: p for p in sorted(folder.glob("*.yaml"))} if folder.is_dir() else {}
+
+
+def _shipped_cards() -> dict[str, Path]:
+    from harness.cards.loader import shipped_cards
+
+    return shipped_cards()
+
+
+def resolve_card(name: str, base_dir: Path, source: str) -> Path:
+    """The card file an entry names: a path relative to the suite file, or a shipped card."""
+    candidate = (base_dir / name).expanduser()
+    if candidate.is_file():
+        return candidate.resolve()
+    shipped = _shipped_cards()
+    stem = name.removesuffix(".yaml")
+    if "/" not in name and stem in shipped:
+        return shipped[stem].resolve()
+    known = ", ".join(sorted(shipped)) or "none"
+    raise SuiteError(f"{source}: card {name!r}: no such file next to the suite and no shipped "
+                     f"card of that name (shipped: {known})")
+
+
+_OPS: dict[str, Callable[[Any, Any], bool]] = {
+    "<=": operator.le, ">=": operator.ge, "==": operator.eq, "!=": operator.ne,
+    "<": operator.lt, ">": operator.gt,
+}
+_OP_RE = re.compile(r"\s(<=|>=|==|!=|<|>)\s")
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_OPERAND_RE = re.compile(
+    rf"^(?:(?P<number>{_NUMBER})"
+    rf"|(?:(?P<scale>{_NUMBER})\s*\*\s*)?(?P<run>[^\s:]+)\s*:\s*(?P<metric>[^\s]+)"
+    r"|(?P<word>[A-Za-z_][A-Za-z0-9_+\-]*))$"
+)
+
+
+def parse_check(expr: str) -> Check:
+    """Parse one claim check (see the module notes for the grammar)."""
+    parts = _OP_RE.split(expr.strip())
+    if len(parts) != 3:
+        raise ValueError(f"check {expr!r}: expected 'LEFT OP RIGHT' with one of "
+                         "< <= > >= == != between spaces")
+    left, op, right = (p.strip() for p in parts)
+    operands = []
+    for side in (left, right):
+        match = _OPERAND_RE.match(side)
+        if match is None:
+            raise ValueError(f"check {expr!r}: {side!r} is not a number, a word, or "
+                             "'[SCALE *] RUN: METRIC'")
+        if match["number"] is not None:
+            operands.append(Operand(number=float(match["number"])))
+        elif match["word"] is not None:
+            if op not in ("==", "!="):
+                raise ValueError(f"check {expr!r}: a word ({side!r}) compares with == or != only")
+            operands.append(Operand(word=match["word"]))
+        else:
+            operands.append(Operand(run_id=match["run"], metric=match["metric"],
+                                    scale=float(match["scale"]) if match["scale"] else 1.0))
+    return Check(expr=expr.strip(), left=operands[0], op=op, right=operands[1])
+
+
+def _problem(exc: ValidationError) -> str:
+    first = exc.errors()[0]
+    where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+    return f"field {where}: {str(first['msg']).removeprefix('Value error, ')}"
+
+
+def _expect_for(entry: _Entry, mode: str | None, default: str) -> str:
+    if isinstance(entry.expect, dict):
+        unknown = set(entry.expect) - set(entry.controllers or ())
+        if unknown:
+            raise ValueError(f"expect names {sorted(unknown)}, not among this entry's "
+                             "controllers")
+        return entry.expect.get(mode or "", default)
+    return entry.expect or default
+
+
+def parse_suite(data: Any, source: str, base_dir: Path) -> Suite:
+    """Validate suite-file data and resolve its cards and claims.
+
+    Raises
+    ------
+    SuiteError
+        Naming ``source``, the field and the reason.
+    """
+    if not isinstance(data, Mapping):
+        raise SuiteError(f"{source}: a suite file is a YAML mapping with 'name' and 'runs'")
+    try:
+        model = _SuiteFile.model_validate(data)
+    except ValidationError as exc:
+        raise SuiteError(f"{source}: {_problem(exc)}") from None
+    runs: list[SuiteRun] = []
+    for i, entry in enumerate(model.runs):
+        card_path = resolve_card(entry.card, base_dir, f"{source}: runs.{i}")
+        base_id = entry.id or card_path.stem
+        overrides = {**model.defaults.overrides, **entry.overrides}
+        if entry.controllers and CONTROLLER_MODE_PATH in overrides:
+            raise SuiteError(f"{source}: runs.{i}: give controllers or an override of "
+                             f"{CONTROLLER_MODE_PATH}, not both")
+        modes: Sequence[str | None] = entry.controllers or [None]
+        unknown = set(entry.controller_overrides) - set(entry.controllers or ())
+        if unknown:
+            raise SuiteError(f"{source}: runs.{i}.controller_overrides: {sorted(unknown)} not "
+                             "among this entry's controllers")
+        for mode in modes:
+            try:
+                expect = _expect_for(entry, mode, model.defaults.expect)
+            except ValueError as exc:
+                raise SuiteError(f"{source}: runs.{i}.expect: {exc}") from None
+            run_overrides = dict(overrides)
+            if mode is not None:
+                run_overrides[CONTROLLER_MODE_PATH] = mode
+                run_overrides.update(entry.controller_overrides.get(mode, {}))
+            runs.append(SuiteRun(
+                run_id=f"{base_id}/{mode}" if mode else base_id,
+                card_path=card_path,
+                overrides=tuple(run_overrides.items()),
+                seed=entry.seed if entry.seed is not None else model.defaults.seed,
+                expect=expect,
+                group=entry.group or _default_group(entry, base_id, card_path, overrides),
+                controller=mode or run_overrides.get(CONTROLLER_MODE_PATH),
+            ))
+    _check_unique(runs, source)
+    ids = {r.run_id for r in runs}
+    claims = []
+    for i, claim in enumerate(model.claims):
+        checks = []
+        for j, text in enumerate(claim.checks):
+            try:
+                check = parse_check(text)
+            except ValueError as exc:
+                raise SuiteError(f"{source}: claims.{i}.checks.{j}: {exc}") from None
+            for side in (check.left, check.right):
+                if side.run_id is not None and side.run_id not in ids:
+                    raise SuiteError(f"{source}: claims.{i}.checks.{j}: no run {side.run_id!r} "
+                                     f"in this suite (runs: {', '.join(sorted(ids))})")
+            checks.append(check)
+        claims.append(Claim(claim.text, tuple(checks), claim.source, claim.note))
+    tolerances = tuple((p, Tolerance(abs=t.abs, rel=t.rel)) for p, t in model.tolerances.items())
+    return Suite(model.name, source, model.description, tuple(runs), model.findings,
+                 tuple(claims), tolerances)
+
+
+def _default_group(entry: _Entry, base_id: str, card_path: Path,
+                   overrides: Mapping[str, Any]) -> str:
+    """Runs of one card that differ only in controller share a group (overlaid figures)."""
+    if entry.controllers or CONTROLLER_MODE_PATH not in overrides:
+        return base_id
+    others = sorted((k, str(v)) for k, v in overrides.items() if k != CONTROLLER_MODE_PATH)
+    return card_path.stem + ("" if not others else " " + ",".join(f"{k}={v}" for k, v in others))
+
+
+def _check_unique(runs: Sequence[SuiteRun], source: str) -> None:
+    seen: set[str] = set()
+    for run in runs:
+        if run.run_id in seen:
+            raise SuiteError(f"{source}: run id {run.run_id!r} appears twice; give the entries "
+                             "distinct 'id' fields")
+        seen.add(run.run_id)
+
+
+def load_suite_file(path: Path) -> Suite:
+    """Load a suite file (YAML)."""
+    source = str(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SuiteError(f"{source}: cannot read the suite: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise SuiteError(f"{source}: YAML error: {exc}".replace("\n", " ")) from None
+    return parse_suite(data, source, path.parent.resolve())
+
+
+def folder_suite(folder: Path) -> Suite:
+    """A suite of every ``*.yaml`` card in a folder (sorted by name), each expected to pass."""
+    cards = sorted(folder.glob("*.yaml"))
+    if not cards:
+        raise SuiteError(f"{folder}: no *.yaml cards in this folder")
+    runs = tuple(
+        SuiteRun(run_id=p.stem, card_path=p.resolve(), overrides=(), seed=0, expect="PASS",
+                 group=p.stem, controller=None)
+        for p in cards
+    )
+    return Suite(name=folder.name, source=str(folder), description="", runs=runs)
+
+
+def resolve_suite(path: str | None, name: str | None) -> Suite:
+    """The suite named on the command line: a folder, a suite file, or ``--suite NAME``.
+
+    Raises
+    ------
+    SuiteError
+        When neither or both are given, or the suite cannot be found or read.
+    """
+    if (path is None) == (name is None):
+        shipped = ", ".join(shipped_suites()) or "none"
+        raise SuiteError("give either a SUITE folder or file, or --suite NAME "
+                         f"(shipped suites: {shipped})")
+    if name is not None:
+        suites = shipped_suites()
+        if name not in suites:
+            raise SuiteError(f"--suite {name}: no shipped suite of that name "
+                             f"(shipped: {', '.join(suites) or 'none'})")
+        return load_suite_file(suites[name])
+    target = Path(path).expanduser()
+    if target.is_dir():
+        return folder_suite(target)
+    if target.is_file():
+        return load_suite_file(target)
+    raise SuiteError(f"{path}: no such suite folder or file")
+
+
+# --- claims ------------------------------------------------------------------------------
+def run_metric(record: Mapping[str, Any], metric: str) -> float | str | None:
+    """A named metric of a run record (an entry of ``summary.json``'s ``runs``), or None."""
+    from harness.report import run_row_values
+
+    if metric == "verdict":
+        return record.get("status")
+    metrics = record.get("metrics")
+    if metrics is None:
+        return None
+    derived = run_row_values(metrics)
+    errs = [derived[f"err_{a}_dps"] for a in AXES if derived[f"err_{a}_dps"] is not None]
+    nodes = [derived[f"nodes_{a}_max"] for a in AXES if derived[f"nodes_{a}_max"] is not None]
+    derived["err_max_dps"] = max(errs) if errs else None
+    derived["nodes_max"] = max(nodes) if nodes else None
+    if metric in derived:
+        value = derived[metric]
+    else:
+        value = flatten_metrics(metrics).get(metric)
+    if isinstance(value, bool):
+        return float(value)
+    return float(value) if isinstance(value, int | float) else None
+
+
+def _operand_value(side: Operand, records: Mapping[str, Mapping[str, Any]]
+                   ) -> tuple[float | str | None, str]:
+    if side.number is not None:
+        return side.number, f"{side.number:g}"
+    if side.word is not None:
+        return side.word, side.word
+    value = run_metric(records.get(side.run_id or "", {}), side.metric or "")
+    name = f"{side.run_id}: {side.metric}"
+    if value is None:
+        return None, f"{name} = (missing)"
+    if isinstance(value, str):
+        return value, f"{name} = {value}"
+    if side.scale != 1.0:
+        return side.scale * value, f"{side.scale:g} × {name} = {side.scale:g} × {value:.4g}"
+    return value, f"{name} = {value:.4g}"
+
+
+def evaluate_check(check: Check, records: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """Evaluate a check against run records by id; the numbers go into ``text``."""
+    left, left_text = _operand_value(check.left, records)
+    right, right_text = _operand_value(check.right, records)
+    holds: bool | None
+    if left is None or right is None:
+        holds = None
+    elif isinstance(left, str) != isinstance(right, str):
+        holds = None
+    else:
+        holds = bool(_OPS[check.op](left, right))
+    symbol = {True: "holds", False: "does not hold", None: "cannot evaluate"}[holds]
+    return {
+        "expr": check.expr, "op": check.op, "left": left, "right": right, "holds": holds,
+        "text": f"{left_text} {check.op} {right_text}: {symbol}",
+    }
+
+
+def evaluate_claims(claims: Sequence[Claim], records: Mapping[str, Mapping[str, Any]]
+                    ) -> list[dict[str, Any]]:
+    """Evaluate every claim; each result says HOLDS, DOES NOT HOLD or CANNOT BE EVALUATED."""
+    results = []
+    for claim in claims:
+        checks = [evaluate_check(c, records) for c in claim.checks]
+        states = [c["holds"] for c in checks]
+        if any(s is False for s in states):
+            status = "DOES NOT HOLD"
+        elif any(s is None for s in states):
+            status = "CANNOT BE EVALUATED"
+        else:
+            status = "HOLDS"
+        results.append({"text": claim.text, "source": claim.source, "note": claim.note,
+                        "status": status, "checks": checks})
+    return results

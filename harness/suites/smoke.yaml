@@ -1,0 +1,20 @@
+# A quick sanity suite: the nominal card, shortened, flown with each controller.
+# `harness regress --suite smoke --out DIR` takes a few seconds; use it before the paper suite.
+name: smoke
+description: >-
+  The nominal card (no fault, small inputs on every axis), shortened to 8 s, flown with each
+  controller; every run is expected to pass.
+defaults:
+  overrides: {duration_s: 8}
+runs:
+  - card: nominal
+    controllers: [di, di+rbf, di+sorbfn]
+claims:
+  - text: With no fault every controller tracks every axis within 1 deg/s.
+    checks:
+      - "nominal/di: err_max_dps < 1"
+      - "nominal/di+rbf: err_max_dps < 1"
+      - "nominal/di+sorbfn: err_max_dps < 1"
+  - text: Without a fault the SORBFN stays small (fewer than 15 nodes per axis).
+    checks:
+      - "nominal/di+sorbfn: nodes_max < 15"

@@ -1,0 +1,105 @@
+"""Executors: one code path over concurrent.futures, local process pool and Dask.
+
+The mechanics tests call standard-library functions (picklable by reference in a spawned
+worker: ``math.factorial``, ``eval``); the run tests fly real cards.
+"""
+
+from __future__ import annotations
+
+import math
+import pickle
+from pathlib import Path
+
+import pytest
+
+from harness.cards.loader import shipped_cards
+from harness.executors import (
+    Pool,
+    RunOutcome,
+    RunSpec,
+    comparable,
+    execute_run,
+    map_unordered,
+    run_specs,
+)
+from harness.record import TELEMETRY_FILE
+
+NOMINAL = shipped_cards()["nominal"]
+
+
+def test_map_unordered_returns_every_value_and_reports_exceptions() -> None:
+    items = [3, 4, -1, 5, 6, 0]
+    with Pool(workers=2) as pool:
+        done = {c.index: c for c in map_unordered(pool, math.factorial, items)}
+    assert sorted(done) == list(range(len(items)))
+    for index, item in enumerate(items):
+        if item < 0:
+            assert done[index].value is None
+            assert "ValueError" in (done[index].error or "")
+        else:
+            assert done[index].error is None
+            assert done[index].value == math.factorial(item)
+
+
+def test_a_worker_that_dies_is_reported_and_the_others_complete() -> None:
+    # eval is a picklable builtin; one item kills its worker process outright.
+    die = "__import__('os')._exit(3)"
+    items = ["6 * 7", "2 ** 10", die, "1 + 1", "sum(range(10))", die, "3 * 3"]
+    with Pool(workers=2) as pool:
+        done = {c.index: c for c in map_unordered(pool, eval, items)}
+        # the pool is usable again after the crash
+        again = [c.value for c in map_unordered(pool, eval, ["40 + 2"])]
+    assert sorted(done) == list(range(len(items)))
+    for i in (2, 5):
+        assert "worker process died" in (done[i].error or "")
+    assert [done[i].value for i in (0, 1, 3, 4, 6)] == [42, 1024, 2, 45, 9]
+    assert all(done[i].error is None for i in (0, 1, 3, 4, 6))
+    assert again == [42]
+
+
+def test_pool_rejects_zero_workers() -> None:
+    with pytest.raises(ValueError, match="at least 1"):
+        Pool(workers=0).__enter__()
+
+
+def test_unreachable_scheduler_is_a_clear_error() -> None:
+    with pytest.raises(ConnectionError, match="cannot reach the Dask scheduler"):
+        with Pool(scheduler="tcp://127.0.0.1:9", connect_timeout_s=1.0):
+            pass
+
+
+def test_run_spec_is_plain_and_picklable() -> None:
+    spec = RunSpec("a/b", str(NOMINAL), "/tmp/x", 3, (("duration_s", 2.0),))
+    assert pickle.loads(pickle.dumps(spec)) == spec
+
+
+def test_outcome_status_and_reason() -> None:
+    spec = RunSpec("r", "c", "o")
+    assert RunOutcome(spec, None, "Traceback...\nKeyError: 'x'").status == "ERROR"
+    assert RunOutcome(spec, None, "Traceback...\nKeyError: 'x'").reason == "KeyError: 'x'"
+    aborted = RunOutcome(spec, {"verdict": "ABORTED", "abort_reason": "alpha above 30 deg"})
+    assert (aborted.status, aborted.reason) == ("ABORTED", "alpha above 30 deg")
+    assert RunOutcome(spec, {"verdict": "PASS"}).reason is None
+
+
+@pytest.mark.slow
+def test_run_specs_flies_real_cards_in_spec_order(tmp_path: Path) -> None:
+    specs = [
+        RunSpec(f"n{i}", str(NOMINAL), str(tmp_path / f"n{i}"), seed=i,
+                overrides=(("duration_s", 3.0),), plots=False)
+        for i in range(3)
+    ]
+    seen: list[str] = []
+    with Pool(workers=2) as pool:
+        outcomes = run_specs(specs, pool, on_outcome=lambda o: seen.append(o.spec.run_id),
+                             progress=False)
+    assert [o.spec.run_id for o in outcomes] == ["n0", "n1", "n2"]
+    assert sorted(seen) == ["n0", "n1", "n2"]
+    for outcome in outcomes:
+        assert outcome.status == "PASS", outcome.reason
+        assert outcome.metrics is not None and outcome.metrics["duration_s"] == pytest.approx(3.0)
+        assert (Path(outcome.spec.out_dir) / TELEMETRY_FILE).exists()
+    # the same card and seed in this process gives the same metrics as in the workers
+    local = execute_run(RunSpec("again", str(NOMINAL), str(tmp_path / "again"), seed=1,
+                                overrides=(("duration_s", 3.0),), plots=False))
+    assert comparable(local) == comparable(outcomes[1].metrics)

@@ -1,0 +1,156 @@
+"""``harness regress`` end to end: real cards, real process pool, real files."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+
+SUITE = """
+name: e2e
+defaults:
+  overrides: {{duration_s: 3, stick.lateral.0.amplitude: {amplitude}}}
+runs:
+  - card: nominal
+    controllers: [di, di+sorbfn]
+{extra}
+claims:
+  - text: the SORBFN tracks roll at least as well as DI
+    checks: ["nominal/di+sorbfn: err_roll_dps <= nominal/di: err_roll_dps"]
+  - text: an impossible claim, to show DOES NOT HOLD
+    checks: ["nominal/di: err_roll_dps < 0"]
+"""
+
+
+def write_suite(tmp_path: Path, name: str = "suite.yaml", amplitude: float = 0.2,
+                extra: str = "") -> Path:
+    path = tmp_path / name
+    path.write_text(SUITE.format(amplitude=amplitude, extra=extra), encoding="utf-8")
+    return path
+
+
+def regress(*args: object) -> int:
+    workers = [] if "--workers" in args else ["--workers", "2"]
+    return main(["regress", *map(str, args), *workers, "--no-progress"])
+
+
+def junit_cases(out: Path) -> dict[str, list[str]]:
+    root = ET.parse(out / "junit.xml").getroot()
+    return {c.get("name"): [e.tag for e in c if e.tag != "system-out"]
+            for c in root.iter("testcase")}
+
+
+@pytest.mark.slow
+def test_passing_suite_writes_summary_junit_report_and_exits_0(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert regress(write_suite(tmp_path), "--out", out) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [r["id"] for r in summary["runs"]] == ["nominal/di", "nominal/di+sorbfn"]
+    for run in summary["runs"]:
+        assert run["status"] == "PASS" and run["as_expected"]
+        assert run["metrics"]["controller"] == run["id"].split("/")[1]
+        assert (out / run["out_dir"] / "telemetry.parquet").exists()
+    assert [c["status"] for c in summary["claims"]] == ["HOLDS", "DOES NOT HOLD"]
+    assert junit_cases(out) == {"nominal/di": [], "nominal/di+sorbfn": []}
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 4  # the group's overlaid figures
+    assert "DOES NOT HOLD" in html and "http" not in html
+
+
+@pytest.mark.slow
+def test_failed_and_crashed_runs_are_reported_and_the_rest_complete(tmp_path: Path) -> None:
+    extra = """
+  - card: nominal
+    id: too_strict
+    overrides: {criteria.0.limit_dps: 0.001}
+  - card: nominal
+    id: crashes
+"""
+    out = tmp_path / "out"
+    # The crashing run's output folder cannot be created: a file is in its way.
+    (out / "runs").mkdir(parents=True)
+    (out / "runs" / "crashes").write_text("in the way")
+    assert regress(write_suite(tmp_path, extra=extra), "--out", out) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    status = {r["id"]: (r["status"], r["as_expected"]) for r in summary["runs"]}
+    assert status == {"nominal/di": ("PASS", True), "nominal/di+sorbfn": ("PASS", True),
+                      "too_strict": ("FAIL", False), "crashes": ("ABORTED", False)}
+    crashed = next(r for r in summary["runs"] if r["id"] == "crashes")
+    assert crashed["crashed"] and crashed["reason"].startswith("crash")
+    assert junit_cases(out) == {"nominal/di": [], "nominal/di+sorbfn": [],
+                                "too_strict": ["failure"], "crashes": ["error"]}
+    assert summary["exit_code"] == 1
+
+
+@pytest.mark.slow
+def test_baseline_update_compare_and_regression_exit_3(tmp_path: Path) -> None:
+    out, baseline = tmp_path / "out", tmp_path / "baseline.json"
+    gentle = write_suite(tmp_path, "gentle.yaml", amplitude=0.1)
+    harder = write_suite(tmp_path, "harder.yaml", amplitude=0.25)
+    assert regress(gentle, "--out", out, "--baseline", baseline, "--update-baseline") == 0
+    stored = json.loads(baseline.read_text())
+    assert set(stored["runs"]) == {"nominal/di", "nominal/di+sorbfn"}
+    # the same suite again: deterministic runs, nothing regresses
+    assert regress(gentle, "--out", out, "--baseline", baseline) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["baseline"]["regressions"] == []
+    # larger stick inputs: larger tracking errors, still passing -> regression, exit 3
+    assert regress(harder, "--out", out, "--baseline", baseline) == 3
+    summary = json.loads((out / "summary.json").read_text())
+    assert all(r["status"] == "PASS" for r in summary["runs"])
+    regressed = {(d["run_id"], d["metric"]) for d in summary["baseline"]["regressions"]}
+    assert ("nominal/di", "max_error_dps.roll_error.roll") in regressed
+    assert junit_cases(out)["nominal/di"] == ["failure"]
+    root = ET.parse(out / "junit.xml").getroot()
+    assert root.find(".//testcase/failure").get("type") == "regression"
+    assert "max_error_dps.roll_error.roll" in (out / "report.html").read_text()
+    # a tolerance wide enough accepts the change
+    assert regress(harder, "--out", out, "--baseline", baseline,
+                   "--tolerance", "*=abs:100") == 0
+    # so does a new baseline: the deltas are shown, not gated, and the file is rewritten
+    before = json.loads(baseline.read_text())["runs"]["nominal/di"]["metrics"]
+    assert regress(harder, "--out", out, "--baseline", baseline, "--update-baseline") == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["baseline"]["regressions"] and "written" in summary["baseline"]["updated"]
+    assert junit_cases(out)["nominal/di"] == []
+    after = json.loads(baseline.read_text())["runs"]["nominal/di"]["metrics"]
+    key = "max_error_dps.roll_error.roll"
+    assert after[key] > before[key] == stored["runs"]["nominal/di"]["metrics"][key]
+
+
+@pytest.mark.slow
+def test_shipped_suite_by_name(tmp_path: Path) -> None:
+    assert regress("--suite", "smoke", "--out", tmp_path / "out") == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(summary["runs"]) == 3
+    assert all(c["status"] == "HOLDS" for c in summary["claims"])
+
+
+def test_bad_input_exits_2_and_runs_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                            ) -> None:
+    out = tmp_path / "out"
+    suite = write_suite(tmp_path)
+    bad_override = write_suite(tmp_path, "bad.yaml", extra="""
+  - card: nominal
+    id: bad
+    overrides: {initial.mach: -1}
+""")
+    cases = [
+        ("--out", out),                                          # no suite
+        (suite, "--suite", "smoke", "--out", out),               # both
+        (tmp_path / "nope.yaml", "--out", out),                  # missing
+        (bad_override, "--out", out),                            # card override invalid
+        (suite, "--out", out, "--baseline", tmp_path / "none.json"),  # missing baseline
+        (suite, "--out", out, "--update-baseline"),              # nowhere to write
+        (suite, "--out", out, "--tolerance", "max_error_dps.*"),  # bad tolerance
+        (suite, "--out", out, "--workers", "0"),
+    ]
+    for args in cases:
+        assert regress(*args) == 2, args
+        err = capsys.readouterr().err
+        assert err.startswith("harness regress: error:") and err.count("\n") == 1, err
+    assert not out.exists()
