@@ -120,11 +120,14 @@ class ControllerConfig:
         Width of the fixed-grid Gaussians, 0.6 rad/s: about half the roll spacing
         (1.17 rad/s), so neighbouring nodes overlap (activation 0.6 midway).
     fixed_gamma : float
-        Learning-rate denominator of the fixed network, 1e-3. Its 36 overlapping nodes
-        add up to a larger effective gain than the SORBFN's few: at 3e-4 and 0.3 deg/s of
-        gyro noise it chattered the surfaces into their rate limits in 91 % of the frames
-        of the test plant (32 % at 1e-3); 1e-3 passes the JSBSim stabilator-lock card
-        (0.6 deg/s roll, 0.5 deg/s pitch).
+        Learning-rate denominator of the fixed network, 3e-4: the SORBFN's value, so the
+        paper comparison differs only in network structure. The paper tunes the fixed
+        network for the control-surface failure; on the paper_stab_lock card its maximum
+        error over the three axes was 0.77, 0.81, 1.66, 5.6 and 14.3 deg/s for 1e-4, 3e-4,
+        1e-3, 3e-3 and 1e-2, so 3e-4 is also a good failure-case choice. Caveat: its 36
+        overlapping nodes add up to a larger effective gain than the SORBFN's few: with
+        0.3 deg/s of gyro noise it chattered the surfaces into their rate limits in 91 % of
+        the frames of the test plant (32 % at 1e-3); raise it for noisy cards.
     effort_gain : float
         lambda of the allocation effort term, 1e-3 (rad/s^2)^2 per rad^2: five orders
         below B^T B for roll and three for yaw, so it only resolves the null space.
@@ -162,7 +165,7 @@ class ControllerConfig:
     fixed_half_range_radps: tuple[float, float, float] = (1.75, 0.35, 0.35)
     fixed_grid_shape: tuple[int, int, int] = (4, 3, 3)
     fixed_sigma_radps: float = 0.6
-    fixed_gamma: float = 1e-3
+    fixed_gamma: float = 3e-4
     effort_gain: float = 1e-3
     effort_weights: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     qp_solver: str = "daqp"

@@ -3,56 +3,97 @@
 # network (di+rbf) and DI plus the self-organizing network starting from zero nodes
 # (di+sorbfn). `harness regress --suite paper --out DIR` runs the nine runs in parallel.
 #
-# Expectations gate the exit code: a run marked PASS must pass. Runs the paper says degrade
-# are marked ANY: whether they degrade is a claim below, checked by the numbers (tracking
-# errors over the cards' criteria windows, node counts), not a gate.
-# The controllers' free parameters are the same in every scenario (the cards set none).
+# The controllers' free parameters are the defaults of adaptive.ControllerConfig, the same in
+# every scenario (the cards set none); the plant is the shipped derivative table, untouched.
+# Expectations gate the exit code: they are the verdicts our reconstruction gives, so a change
+# that loses a result fails. Whether each of the paper's claims holds is a claim below, shown
+# by the numbers (tracking errors over the cards' criteria windows, node counts).
 name: paper
 description: >-
-  Paper Sec. VI reproduced: right stabilator locked 10 deg below trim (VI.A), a sinusoidal
-  rolling-moment disturbance (VI.B), and a wrong Clp in the inversion model with a saturating
-  roll-rate demand (VI.C), each with di, di+rbf and di+sorbfn.
+  Paper Sec. VI on our NF-15B model: right stabilator locked 10 deg below trim (VI.A), a
+  sinusoidal rolling-moment disturbance (VI.B), and a wrong Clp in the inversion model with a
+  saturating roll-rate demand (VI.C), each with di, di+rbf and di+sorbfn.
+findings: |
+  Reproduced: DI alone degrades badly in all three scenarios (under the stabilator lock it
+  departs and the run aborts on the load-factor limit); the SORBFN brings every axis below
+  1 deg/s in all three, with fewer than 15 nodes per axis, and under the failure with a
+  smaller maximum error than the fixed network. Not reproduced: the fixed 36-node network
+  does not degrade under the disturbance or the Clp error on our model; it also tracks below
+  1 deg/s there. The claim notes give the numbers and our analysis.
+defaults:
+  seed: 0
 runs:
-  - card: roll_doublet_stab_lock
+  - card: paper_stab_lock
     id: stab_lock
     controllers: [di, di+rbf, di+sorbfn]
-    expect: {di: ANY}
-  - card: roll_disturbance_sine
+    expect: {di: ABORTED, di+rbf: PASS, di+sorbfn: PASS}
+  - card: paper_disturbance
     id: disturbance
     controllers: [di, di+rbf, di+sorbfn]
-    expect: {di: ANY, di+rbf: ANY}
-  - card: roll_clp_error
+    expect: {di: FAIL, di+rbf: PASS, di+sorbfn: PASS}
+  - card: paper_clp_error
     id: clp_error
     controllers: [di, di+rbf, di+sorbfn]
-    expect: {di: ANY, di+rbf: ANY}
+    expect: {di: FAIL, di+rbf: PASS, di+sorbfn: PASS}
 claims:
   - text: DI alone degrades badly under the stabilator failure.
     source: paper, Sec. VI.A
     checks:
       - "stab_lock/di: err_roll_dps > 1"
-      - "stab_lock/di: err_roll_dps > 2 * stab_lock/di+sorbfn: err_roll_dps"
-      - "stab_lock/di: err_roll_dps > 2 * stab_lock/di+rbf: err_roll_dps"
+      - "stab_lock/di: err_roll_dps > 5 * stab_lock/di+sorbfn: err_roll_dps"
+      - "stab_lock/di: err_pitch_dps > 5 * stab_lock/di+sorbfn: err_pitch_dps"
   - text: The fixed RBF and the SORBFN both recover from the stabilator failure.
     source: paper, Sec. VI.A
     checks:
       - "stab_lock/di+rbf: err_max_dps < 1"
       - "stab_lock/di+sorbfn: err_max_dps < 1"
   - text: >-
-      Under the stabilator failure the SORBFN uses fewer than 15 nodes per axis and has a
-      smaller maximum error than the fixed RBF.
+      Under the stabilator failure the SORBFN needs fewer than 15 nodes per axis and has a
+      smaller maximum tracking error than the fixed RBF.
     source: paper, Sec. VI.A
     checks:
       - "stab_lock/di+sorbfn: nodes_max < 15"
       - "stab_lock/di+sorbfn: err_max_dps < stab_lock/di+rbf: err_max_dps"
-  - text: >-
-      Under the rolling-moment disturbance the SORBFN gets below 1 deg/s while the fixed RBF
-      stays near 4 deg/s.
+  - text: Under the rolling-moment disturbance the SORBFN gets below 1 deg/s and DI alone does not.
     source: paper, Sec. VI.B
     checks:
-      - "disturbance/di+sorbfn: err_roll_dps < 1"
+      - "disturbance/di+sorbfn: err_max_dps < 1"
+      - "disturbance/di: err_roll_dps > 5 * disturbance/di+sorbfn: err_roll_dps"
+  - text: Under the rolling-moment disturbance the fixed RBF's error stays near 4 deg/s.
+    source: paper, Sec. VI.B
+    checks:
       - "disturbance/di+rbf: err_roll_dps > 2"
-  - text: Under the Clp error the fixed RBF loses tracking while the SORBFN tracks.
+    note: >-
+      Not reproduced. With the same learning rate and basis width as the SORBFN (gamma 3e-4,
+      sigma 0.6 rad/s) the fixed network's 36 Gaussians overlap so widely over the flown
+      state range (+-20 deg/s roll) that together they act as one fast adaptive bias, which
+      follows a 0.5 Hz disturbance as well as the SORBFN does. The paper's result needs
+      local basis functions: with narrower ones the fixed network does lose the disturbance
+      (sigma 0.35: 1.6 deg/s; 0.2: 8.6 deg/s), but then it also loses the stabilator failure
+      (2.8 and 32 deg/s), contrary to Sec. VI.A. No width we tried gives the paper's pattern
+      (recover from the failure, fail the disturbance). Reproduce with
+      `harness run paper_disturbance --out DIR --set controller.mode=di+rbf
+      --set controller.params.fixed_sigma_radps=0.35`. The paper gives neither the
+      disturbance amplitude nor the fixed network's width and learning rate.
+  - text: Under the Clp error the SORBFN tracks and DI alone does not.
+    source: paper, Sec. VI.C
+    checks:
+      - "clp_error/di+sorbfn: err_max_dps < 1"
+      - "clp_error/di: err_roll_dps > 2 * clp_error/di+sorbfn: err_roll_dps"
+  - text: The roll-rate demand from 5 s to 10 s saturates the allocation, so hedging acts.
+    source: paper, Sec. VI.C
+    checks:
+      - "clp_error/di+sorbfn: criteria.saturated_during_demand.value > 0.5"
+      - "clp_error/di+rbf: criteria.saturated_during_demand.value > 0.5"
+  - text: Under the Clp error the fixed RBF loses roll tracking.
     source: paper, Sec. VI.C
     checks:
       - "clp_error/di+rbf: err_roll_dps > 1"
-      - "clp_error/di+sorbfn: err_max_dps < 1"
+    note: >-
+      Not reproduced. The inversion error of a wrong Clp is linear in p, a smooth function of
+      the state that the fixed network's wide, overlapping Gaussians represent well; our
+      pseudo-control hedging removes the saturated part of the demand from the reference
+      model, and the network keeps adapting on the remaining (unsaturated) error, so it does
+      not stall as the paper describes for Fig. 9b. With narrower bases the fixed network
+      does lose tracking (sigma 0.2 rad/s: 1.5 deg/s; 0.1: 2.6 deg/s) but, again, it then
+      fails the stabilator-failure case too.

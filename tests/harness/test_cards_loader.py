@@ -24,6 +24,9 @@ REQUIRED_SHIPPED = {
     "roll_sweep",
     "roll_disturbance_sine",
     "nominal",
+    "paper_stab_lock",
+    "paper_disturbance",
+    "paper_clp_error",
 }
 
 

@@ -1,0 +1,32 @@
+# Paper Sec. VI.C: the dynamic-inversion model carries a wrong roll-damping derivative (Clp at
+# half its true value; the plant keeps the true one), and between 5 s and 10 s the pilot
+# demands a roll rate the ailerons cannot deliver, so they saturate and hedging matters.
+# Before and after, the paper-style roll-rate command shared by the three paper cards.
+name: paper_clp_error
+purpose: >-
+  Paper Sec. VI.C: Clp at 0.5 of its true value in the inversion model; a saturating
+  120 deg/s roll-rate demand from 5 s to 10 s; angular-rate tracking error below 1 deg/s
+  from 5 s after the demand ends.
+initial: {alt_ft: 25000, mach: 0.9, heading_deg: 0}
+duration_s: 60
+controller:
+  onboard_model_scales: {Clp: 0.5}
+rate_commands:
+  p_dps:
+    - {kind: pulse, start_s: 5, duration_s: 5, amplitude: 120, rise_s: 0.5}
+    - {kind: pulse, start_s: 17, duration_s: 3, amplitude: -20, rise_s: 0.5}
+    - {kind: pulse, start_s: 22, duration_s: 3, amplitude: 20, rise_s: 0.5}
+    - {kind: pulse, start_s: 27, duration_s: 3, amplitude: -20, rise_s: 0.5}
+    - {kind: pulse, start_s: 32, duration_s: 3, amplitude: 20, rise_s: 0.5}
+    - {kind: pulse, start_s: 37, duration_s: 3, amplitude: -20, rise_s: 0.5}
+    - {kind: pulse, start_s: 42, duration_s: 3, amplitude: 20, rise_s: 0.5}
+    - {kind: pulse, start_s: 47, duration_s: 3, amplitude: -20, rise_s: 0.5}
+    - {kind: pulse, start_s: 52, duration_s: 3, amplitude: 20, rise_s: 0.5}
+    - {kind: pulse, start_s: 57, duration_s: 2, amplitude: -20, rise_s: 0.5}
+criteria:
+  - {name: roll_error, kind: max_abs_error, axis: roll, limit_dps: 1.0,
+     window: &converged {start_s: 15, end_s: {from: end}}}
+  - {name: pitch_error, kind: max_abs_error, axis: pitch, limit_dps: 1.0, window: *converged}
+  - {name: yaw_error, kind: max_abs_error, axis: yaw, limit_dps: 1.0, window: *converged}
+  - {name: saturated_during_demand, kind: max_time_saturated, limit_s: 5.0,
+     window: {start_s: 5, end_s: 10.5}}
