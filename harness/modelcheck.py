@@ -24,6 +24,7 @@ import numpy as np
 
 from aircraft.table import BASE_KEYS, SURFACES, DerivativeTable, load_table
 from harness import properties as P
+from harness.properties import Property
 from harness.sim import Simulation, TrimResult
 
 G_FPS2 = 32.174
@@ -129,31 +130,26 @@ def derivative_floor(t: DerivativeTable, trim: TrimResult, output: str, inp: str
 
 
 # --- measurement on the JSBSim model -----------------------------------------------------
-_IC_ORDER = ("ic/h-sl-ft", "ic/lat-geod-rad", "ic/long-gc-rad", "ic/psi-true-rad", "ic/phi-rad",
-             "ic/theta-rad", "ic/vt-fps", "ic/alpha-rad", "ic/beta-rad", "ic/p-rad_sec",
-             "ic/q-rad_sec", "ic/r-rad_sec")
-
-
-def _current_state(sim: Simulation) -> dict[str, float]:
+def _current_state(sim: Simulation) -> dict[Property, float]:
     return {
-        "ic/h-sl-ft": sim.get(P.alt_ft),
-        "ic/lat-geod-rad": sim.get("position/lat-geod-rad"),
-        "ic/long-gc-rad": sim.get("position/long-gc-rad"),
-        "ic/psi-true-rad": sim.get(P.psi_rad),
-        "ic/phi-rad": sim.get(P.phi_rad),
-        "ic/theta-rad": sim.get(P.theta_rad),
-        "ic/vt-fps": sim.get(P.vtrue_fps),
-        "ic/alpha-rad": sim.get(P.alpha_rad),
-        "ic/beta-rad": sim.get(P.beta_rad),
-        "ic/p-rad_sec": 0.0,
-        "ic/q-rad_sec": 0.0,
-        "ic/r-rad_sec": 0.0,
+        P.ic_alt_ft: sim.get(P.alt_ft),
+        P.ic_lat_rad: sim.get(P.lat_rad),
+        P.ic_lon_rad: sim.get(P.lon_rad),
+        P.ic_psi_rad: sim.get(P.psi_rad),
+        P.ic_phi_rad: sim.get(P.phi_rad),
+        P.ic_theta_rad: sim.get(P.theta_rad),
+        P.ic_vtrue_fps: sim.get(P.vtrue_fps),
+        P.ic_alpha_rad: sim.get(P.alpha_rad),
+        P.ic_beta_rad: sim.get(P.beta_rad),
+        P.ic_p_radps: 0.0,
+        P.ic_q_radps: 0.0,
+        P.ic_r_radps: 0.0,
     }
 
 
-def _evaluate(sim: Simulation, state: Mapping[str, float]) -> np.ndarray:
-    for key in _IC_ORDER:
-        sim.set(key, state[key])
+def _evaluate(sim: Simulation, state: Mapping[Property, float]) -> np.ndarray:
+    for prop, value in state.items():
+        sim.set(prop, value)
     sim.fdm.run_ic()
     return np.array([sim.get(p) for p in _OUTPUT_PROPS])
 
@@ -174,8 +170,8 @@ def measure_derivatives(sim: Simulation) -> dict[tuple[str, str], float]:
     for k in adot_keys:
         sim.set(P.derivative_scale(k), 0.0)
     out: dict[tuple[str, str], float] = {}
-    ic_key = {"p": "ic/p-rad_sec", "q": "ic/q-rad_sec", "r": "ic/r-rad_sec",
-              "alpha": "ic/alpha-rad", "beta": "ic/beta-rad"}
+    ic_key = {"p": P.ic_p_radps, "q": P.ic_q_radps, "r": P.ic_r_radps,
+              "alpha": P.ic_alpha_rad, "beta": P.ic_beta_rad}
     for inp in STATE_INPUTS:
         h = _STEP[inp]
         plus = _evaluate(sim, {**base, ic_key[inp]: base[ic_key[inp]] + h})

@@ -74,6 +74,14 @@ ic_lon_deg = Property("ic/long-gc-deg", "deg", "initial longitude")
 ic_p_radps = Property("ic/p-rad_sec", "rad/s", "initial body roll rate")
 ic_q_radps = Property("ic/q-rad_sec", "rad/s", "initial body pitch rate")
 ic_r_radps = Property("ic/r-rad_sec", "rad/s", "initial body yaw rate")
+ic_lat_rad = Property("ic/lat-geod-rad", "rad", "initial geodetic latitude")
+ic_lon_rad = Property("ic/long-gc-rad", "rad", "initial longitude")
+ic_psi_rad = Property("ic/psi-true-rad", "rad", "initial true heading")
+ic_phi_rad = Property("ic/phi-rad", "rad", "initial roll angle")
+ic_theta_rad = Property("ic/theta-rad", "rad", "initial pitch angle")
+ic_vtrue_fps = Property("ic/vt-fps", "ft/s", "initial true airspeed")
+ic_alpha_rad = Property("ic/alpha-rad", "rad", "initial angle of attack")
+ic_beta_rad = Property("ic/beta-rad", "rad", "initial sideslip angle")
 
 # --- truth state -----------------------------------------------------------------------
 p_radps = Property("velocities/p-rad_sec", "rad/s", "body roll rate (truth)")
@@ -87,6 +95,8 @@ psi_rad = Property("attitude/psi-rad", "rad", "true heading")
 alt_ft = Property("position/h-sl-ft", "ft", "altitude above sea level")
 lat_deg = Property("position/lat-geod-deg", "deg", "geodetic latitude")
 lon_deg = Property("position/long-gc-deg", "deg", "longitude")
+lat_rad = Property("position/lat-geod-rad", "rad", "geodetic latitude")
+lon_rad = Property("position/long-gc-rad", "rad", "longitude")
 vtrue_fps = Property("velocities/vt-fps", "ft/s", "true airspeed")
 vcas_kts = Property("velocities/vc-kts", "kt", "calibrated airspeed")
 mach = Property("velocities/mach", "1", "Mach number")
@@ -212,6 +222,8 @@ rate_cmd_radps: dict[str, Property] = {
 }
 
 # --- engine and autothrottle -----------------------------------------------------------
+engines_running = Property("propulsion/set-running", "-1/0/n", "-1 starts every engine")
+fuel_freeze = Property("propulsion/fuel_freeze", "bool", "1 freezes fuel burn (fixed mass)")
 throttle_cmd_norm = Property("fcs/throttle-cmd-norm", "norm", "throttle command, engine 0")
 autothrottle_engage = Property("fcs/autothrottle/engage", "bool", "autothrottle holds Mach")
 autothrottle_mach = Property("fcs/autothrottle/mach-setpoint", "1", "autothrottle Mach setpoint")

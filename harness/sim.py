@@ -158,8 +158,8 @@ class Simulation:
             self.set(prop, value)
         if not self.fdm.run_ic():
             raise SimulationError("JSBSim rejected the initial conditions")
-        self.set("propulsion/set-running", -1.0)
-        self.set("propulsion/fuel_freeze", 1.0)
+        self.set(P.engines_running, -1.0)
+        self.set(P.fuel_freeze, 1.0)
 
     def trim(self) -> TrimResult:
         """Trim for level flight, fold the trim into the surface commands, engage autothrottle.
