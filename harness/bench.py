@@ -104,6 +104,10 @@ def measure(seconds: float = 2.0) -> dict[str, float]:
 def configure(parser: argparse.ArgumentParser) -> None:
     """Declare the ``harness bench`` arguments."""
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--campaign", action="store_true",
+                        help="measure campaign throughput (runs/min) with 1 and 2 workers instead")
+    parser.add_argument("--runs", type=int, default=12,
+                        help="campaign runs per worker count, with --campaign (default 12)")
     parser.add_argument("--seconds", type=float, default=2.0,
                         help="wall-clock seconds per measurement (default 2)")
 
@@ -114,6 +118,8 @@ def main(args: argparse.Namespace) -> int:
 
     if not args.seconds > 0.0:
         raise UserError(f"--seconds must be positive, got {args.seconds}")
+    if args.campaign:
+        return _campaign(args.runs, args.json)
     result = measure(args.seconds)
     if args.json:
         print(json.dumps(result))
@@ -124,4 +130,28 @@ def main(args: argparse.Namespace) -> int:
     print(f"closed loop ({BENCH_CARD} card, di+sorbfn): "
           f"{result['closed_loop_steps_per_s']:.0f} steps/s, ratio {result['ratio']:.3f}, "
           f"{result['realtime_factor']:.1f}x real time")
+    return 0
+
+
+def _campaign(runs: int, as_json: bool) -> int:
+    """Campaign throughput of the :data:`BENCH_CARD` card with 1 and 2 workers."""
+    import tempfile
+    from pathlib import Path
+
+    from harness.campaign import measure_throughput
+    from harness.cards import shipped_cards
+    from harness.cli import UserError
+
+    if runs < 1:
+        raise UserError(f"--runs must be at least 1, got {runs}")
+    with tempfile.TemporaryDirectory(prefix="harness-bench-") as work:
+        result = measure_throughput(shipped_cards()[BENCH_CARD], Path(work), runs=runs)
+    if as_json:
+        print(json.dumps(result))
+        return 0
+    for workers, row in result["per_workers"].items():
+        print(f"{workers} worker(s): {row['runs_per_min_executing']:.0f} runs/min executing, "
+              f"{row['runs_per_min']:.0f} runs/min end to end ({runs} runs of {BENCH_CARD})")
+    for workers, ratio in result["scaling"].items():
+        print(f"scaling at {workers} worker(s): {ratio:.2f}")
     return 0

@@ -44,3 +44,13 @@ def test_benchmark_one_jsbsim_step(benchmark, trimmed_sim) -> None:
 
 def test_measurements_are_registered_by_name() -> None:
     assert list(bench.MEASUREMENTS) == ["bare_steps_per_s", "closed_loop_steps_per_s"]
+
+
+@pytest.mark.slow
+def test_bench_campaign_reports_runs_per_minute_per_worker_count(capsys) -> None:
+    assert main(["bench", "--campaign", "--runs", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result["per_workers"]) == {"1", "2"}
+    for row in result["per_workers"].values():
+        assert row["executed"] == 1.0 and row["runs_per_min"] > 0.0
+    assert result["scaling"]["1"] == 1.0
