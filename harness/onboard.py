@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from adaptive.types import BASE_DERIVATIVES, OnboardModel, SurfaceLimits
+from adaptive.types import OnboardModel, SurfaceLimits
 from aircraft.table import DerivativeTable, load_table
-from harness.properties import CONTROLLED_SURFACES, SURFACES
+from harness.properties import CONTROLLED_SURFACES
 
 
 def onboard_model_from_table(table: DerivativeTable) -> OnboardModel:
@@ -22,7 +22,12 @@ def onboard_model_from_table(table: DerivativeTable) -> OnboardModel:
     table : DerivativeTable
         The derivative table (internal units: rad, s, ft, slug*ft^2).
     """
-    return OnboardModel(
+    limits = {
+        name: SurfaceLimits(spec.min_rad, spec.max_rad, spec.rate_radps, spec.lag_radps)
+        for name, spec in table.actuators.items()
+    }
+    return OnboardModel.from_table(
+        {key: table.derivative(key) for key in table.derivative_keys()},
         ixx_slugft2=table.ixx_slugft2,
         iyy_slugft2=table.iyy_slugft2,
         izz_slugft2=table.izz_slugft2,
@@ -30,20 +35,7 @@ def onboard_model_from_table(table: DerivativeTable) -> OnboardModel:
         wing_area_ft2=table.wing_area_ft2,
         span_ft=table.span_ft,
         chord_ft=table.chord_ft,
-        base={key: table.base[key] for key in BASE_DERIVATIVES},
-        effectiveness={
-            name: (table.surface[name]["Cl"], table.surface[name]["Cm"], table.surface[name]["Cn"])
-            for name in SURFACES
-        },
-        limits={
-            name: SurfaceLimits(
-                min_rad=spec.min_rad,
-                max_rad=spec.max_rad,
-                rate_radps=spec.rate_radps,
-                lag_radps=spec.lag_radps,
-            )
-            for name, spec in table.actuators.items()
-        },
+        limits=limits,
         surfaces=CONTROLLED_SURFACES,
     )
 
