@@ -24,8 +24,7 @@ BASE_KEYS: tuple[str, ...] = (
 #: Coefficients every surface carries, per rad of its own deflection.
 SURFACE_COEFFS: tuple[str, ...] = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
-#: Surfaces in canonical order (same as ``harness.properties.SURFACES``; aircraft/ does not
-#: import harness/).
+#: Surfaces in canonical order; the harness takes them from here (``harness.properties``).
 SURFACES: tuple[str, ...] = (
     "aileron_left", "aileron_right", "stab_left", "stab_right",
     "rudder_left", "rudder_right", "canard_left", "canard_right",

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from aircraft.table import SURFACES as TABLE_SURFACES
+
 
 @dataclass(frozen=True)
 class Property:
@@ -36,17 +38,9 @@ class Property:
         return self.path
 
 
-#: Surfaces in their canonical order. Index + 1 is the MAVLink servo instance.
-SURFACES: tuple[str, ...] = (
-    "aileron_left",
-    "aileron_right",
-    "stab_left",
-    "stab_right",
-    "rudder_left",
-    "rudder_right",
-    "canard_left",
-    "canard_right",
-)
+#: Surfaces in their canonical order (defined with the derivative table). Index + 1 is the
+#: MAVLink servo instance.
+SURFACES: tuple[str, ...] = TABLE_SURFACES
 
 #: Surfaces the controller allocates; the canards are scheduled by the model itself.
 CONTROLLED_SURFACES: tuple[str, ...] = SURFACES[:6]

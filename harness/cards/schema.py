@@ -32,17 +32,15 @@ from pydantic import (
     model_validator,
 )
 
+from aircraft.table import BASE_KEYS, SURFACE_COEFFS
 from harness import properties
 from harness.cards.errors import FieldProblem, describe_validation_error, set_dotted_path
 from harness.cards.shapes import BandLimitedNoise, Shape, Sine, Step, sample_signal
 from harness.properties import AXES, SURFACES
 
 # --- vocabularies ----------------------------------------------------------------------
-BASE_DERIVATIVE_KEYS: tuple[str, ...] = tuple(
-    "CL0 CLa CLq CLadot CD0 CDa CY0 CYb CYp CYr Cl0 Clb Clp Clr Cm0 Cma Cmq Cmadot "
-    "Cn0 Cnb Cnp Cnr".split()
-)
-SURFACE_COEFFICIENTS: tuple[str, ...] = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+BASE_DERIVATIVE_KEYS: tuple[str, ...] = BASE_KEYS
+SURFACE_COEFFICIENTS: tuple[str, ...] = SURFACE_COEFFS
 #: Every derivative key (plant scales ``aero/scale/<key>`` and onboard-model errors).
 DERIVATIVE_KEYS: tuple[str, ...] = BASE_DERIVATIVE_KEYS + tuple(
     f"{coef}_{s}" for s in SURFACES for coef in SURFACE_COEFFICIENTS
