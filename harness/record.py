@@ -42,6 +42,12 @@ class Recorder:
         self._rows[self.count] = row
         self.count += 1
 
+    def last_row(self) -> np.ndarray:
+        """The most recent row (a view; zeros before the first row is recorded)."""
+        if self.count == 0:
+            return np.zeros(len(self.columns))
+        return self._rows[self.count - 1]
+
     def arrays(self) -> dict[str, np.ndarray]:
         """The recorded rows as a mapping of column name to array (copies)."""
         data = self._rows[: self.count]

@@ -1,0 +1,546 @@
+"""The vehicle side of the MAVLink bridge: links, pacing, dispatch, telemetry and logs.
+
+:class:`Bridge` owns the links (:class:`~harness.mavlink.links.Radio`) and the vehicle
+(:class:`~harness.mavlink.vehicle.Vehicle`) and runs one single-threaded loop: control
+frames paced to wall-clock time times ``speed``, and between frames every packet that
+arrives, handled at once (so a parameter, a fault or a stick input is in the tree before the
+next frame). Nothing a ground station sends can stop it: a handler that fails on a
+well-formed but absurd message is counted as a dropped packet and reported in a STATUSTEXT.
+
+Identity: system 1, component 1, MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_GENERIC, armed, state
+ACTIVE, custom mode 0 (piloted) or 1 (flying a card). HEARTBEAT at 1 Hz wall-clock.
+
+Piloted input: MANUAL_CONTROL (target 0 or 1) x = pitch (+1000 forward stick = nose down,
+so longitudinal stick ``-x/1000``), y = roll (``y/1000``, right +), r = yaw (``r/1000``,
+right pedal +); z and buttons ignored (the autothrottle holds Mach); an axis at INT16_MAX
+(invalid) reads neutral. The loop maps sticks to rate commands with the card's command
+gradients. When no MANUAL_CONTROL arrives for ``MAN_TIMEOUT_S`` (0.5 s of wall-clock time
+by default) the sticks return to neutral and a STATUSTEXT says so.
+
+Signing: with a key, every message sent is signed; HEARTBEAT, PARAM_REQUEST_LIST,
+PARAM_REQUEST_READ, TIMESYNC, SYSTEM_TIME, MISSION_REQUEST_LIST, MISSION_REQUEST_INT,
+MISSION_ACK and RADIO_STATUS are accepted unsigned (they change nothing); anything else
+unsigned or wrongly signed (commands, parameter sets, manual control, stream requests,
+mission uploads) is refused and counted (``rx_refused``), with a STATUSTEXT at most every
+5 s.
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.cards import Card, apply_overrides, shipped_cards
+from harness.record import TELEMETRY_FILE, Recorder, write_telemetry
+
+from . import commands, telemetry
+from .links import Endpoint, Radio, Tlog, UdpLink
+from .params import ParamServer, ParamTable
+from .vehicle import TELEMETRY_COLUMNS, Vehicle
+
+M = mavlink2
+SYSTEM_ID = 1
+COMPONENT_ID = 1
+#: Version reported in AUTOPILOT_VERSION (major, minor, patch).
+VERSION = (0, 1, 0)
+#: AUTOPILOT_VERSION capability bits, each one true of this bridge.
+CAPABILITIES = (
+    M.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | M.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
+    | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+)
+#: Messages accepted without a valid signature when signing is on.
+UNSIGNED_OK = frozenset({
+    M.MAVLINK_MSG_ID_HEARTBEAT,
+    M.MAVLINK_MSG_ID_PARAM_REQUEST_LIST,
+    M.MAVLINK_MSG_ID_PARAM_REQUEST_READ,
+    M.MAVLINK_MSG_ID_TIMESYNC,
+    M.MAVLINK_MSG_ID_SYSTEM_TIME,
+    M.MAVLINK_MSG_ID_MISSION_REQUEST_LIST,
+    M.MAVLINK_MSG_ID_MISSION_REQUEST_INT,
+    M.MAVLINK_MSG_ID_MISSION_ACK,
+    M.MAVLINK_MSG_ID_RADIO_STATUS,
+})
+DEFAULT_MANUAL_TIMEOUT_S = 0.5
+_INT16_MAX = 32767
+_REFUSAL_NOTICE_S = 5.0
+_TELEMETRY_FLUSH_S = 30.0
+_MAX_LAG_S = 0.25
+_STATUSTEXT_CHARS = 50
+
+
+@dataclass(frozen=True)
+class BridgeOptions:
+    """How ``harness serve`` runs.
+
+    Parameters
+    ----------
+    endpoints : list of Endpoint
+        Links (``udpout`` and ``udpin``).
+    speed : float
+        Simulated seconds per wall-clock second.
+    signing_key : bytes, optional
+        Sign everything, refuse unsigned commands.
+    tlog : Path, optional
+        ``.tlog`` of every packet sent and every packet accepted.
+    telemetry_dir : Path, optional
+        Folder for ``telemetry.parquet`` (one row per control frame).
+    """
+
+    endpoints: list[Endpoint]
+    speed: float = 1.0
+    signing_key: bytes | None = None
+    tlog: Path | None = None
+    telemetry_dir: Path | None = None
+
+
+@dataclass
+class _Counters:
+    handler_errors: int = 0
+    overruns: int = 0
+    frames: int = 0
+    notices: dict[str, float] = field(default_factory=dict)
+
+
+class Bridge:
+    """A live MAVLink vehicle.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The aircraft.
+    options : BridgeOptions
+        Links, speed, signing, logs.
+    on_text : callable, optional
+        ``on_text(boot_s, severity, text)`` for every STATUSTEXT sent (the console log of
+        ``harness serve``).
+    """
+
+    def __init__(
+        self, vehicle: Vehicle, options: BridgeOptions,
+        on_text: Callable[[float, int, str], None] | None = None,
+    ) -> None:
+        self.on_text = on_text
+        if not options.speed > 0.0 or not math.isfinite(options.speed):
+            raise ValueError(f"speed must be a positive number, not {options.speed}")
+        self.vehicle = vehicle
+        self.options = options
+        tlog = Tlog(options.tlog) if options.tlog is not None else None
+        self.radio = Radio(
+            options.endpoints,
+            system_id=SYSTEM_ID,
+            component_id=COMPONENT_ID,
+            key=options.signing_key,
+            allow_unsigned=UNSIGNED_OK.__contains__,
+            tlog=tlog,
+        )
+        self.mav = self.radio.mav
+        ic = vehicle.serve_card.initial
+        self.settings: dict[str, float] = {
+            "CARD_ALT_FT": ic.alt_ft,
+            "CARD_MACH": ic.mach,
+            "CARD_HDG_DEG": ic.heading_deg,
+            "MAN_TIMEOUT_S": DEFAULT_MANUAL_TIMEOUT_S,
+        }
+        self.params = ParamServer(ParamTable(vehicle, self.settings), self.mav, self.send,
+                                  lambda text: self.statustext(text, M.MAV_SEVERITY_WARNING))
+        self.scheduler = telemetry.StreamScheduler(vehicle.frame_us)
+        self.counters = _Counters()
+        self._after_ack: list[Callable[[], None]] = []
+        self._statustext_id = 0
+        self._last_manual_wall: float | None = None
+        self._load_args = (0, False, False)
+        self._load_count = 0
+        self._load_permille = 0
+        self._recorder: Recorder | None = None
+        if options.telemetry_dir is not None:
+            self._recorder = Recorder((*TELEMETRY_COLUMNS, "boot_s", "load_count"), 1 << 16)
+        self._last_flush_wall = time.monotonic()
+        self._refused_reported = 0
+        self._restart_clock = False
+        self._rows_seen = 0
+        self._closed = False
+
+    # --- sending ------------------------------------------------------------------------
+    def send(self, msg: mavlink2.MAVLink_message) -> None:
+        """Send one message on every link (and into the tlog)."""
+        self.mav.send(msg)
+
+    def statustext(self, text: str, severity: int | None = None) -> None:
+        """Send a STATUSTEXT, in 50-character chunks when longer (and tell ``on_text``)."""
+        if severity is None:
+            severity = _severity(text)
+        if self.on_text is not None:
+            self.on_text(self.vehicle.boot_us * 1e-6, severity, text)
+        data = text.encode("utf-8", errors="replace")
+        if len(data) <= _STATUSTEXT_CHARS:
+            self.send(self.mav.statustext_encode(severity, data))
+            return
+        self._statustext_id = self._statustext_id % 65535 + 1
+        chunks = [data[i : i + _STATUSTEXT_CHARS] for i in range(0, len(data), _STATUSTEXT_CHARS)]
+        for seq, chunk in enumerate(chunks):
+            self.send(self.mav.statustext_encode(severity, chunk, self._statustext_id, seq))
+
+    def heartbeat(self) -> None:
+        """Send one HEARTBEAT."""
+        custom_mode = 1 if self.vehicle.mode == "card" else 0
+        self.send(self.mav.heartbeat_encode(
+            M.MAV_TYPE_FIXED_WING, M.MAV_AUTOPILOT_GENERIC,
+            M.MAV_MODE_FLAG_SAFETY_ARMED | M.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+            | M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+            custom_mode, M.MAV_STATE_ACTIVE,
+        ))
+
+    def after_ack(self, action: Callable[[], None]) -> None:
+        """Run ``action`` right after the COMMAND_ACK of the command being handled."""
+        self._after_ack.append(action)
+
+    def can_send_once(self, msg_id: int) -> bool:
+        """Whether MAV_CMD_REQUEST_MESSAGE can send ``msg_id``."""
+        return msg_id in (
+            M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, M.MAVLINK_MSG_ID_HEARTBEAT,
+        ) or self.scheduler.supports(msg_id)
+
+    def send_once(self, msg_id: int) -> None:
+        """Send one message now (requested by MAV_CMD_REQUEST_MESSAGE and friends)."""
+        if msg_id == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
+            self.send(self.autopilot_version())
+        elif msg_id == M.MAVLINK_MSG_ID_HEARTBEAT:
+            self.heartbeat()
+        else:
+            self._emit([msg_id])
+
+    def autopilot_version(self) -> mavlink2.MAVLink_message:
+        """AUTOPILOT_VERSION with this bridge's capability bits."""
+        major, minor, patch = VERSION
+        sw = (major << 24) | (minor << 16) | (patch << 8) | M.FIRMWARE_VERSION_TYPE_DEV
+        return self.mav.autopilot_version_encode(
+            CAPABILITIES, sw, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 0,
+        )
+
+    # --- the run loop -------------------------------------------------------------------
+    def run(self, should_stop: Callable[[], bool], max_frames: int | None = None) -> None:
+        """Fly until ``should_stop()`` is true (checked between frames and packets).
+
+        Parameters
+        ----------
+        should_stop : callable
+            Polled often; True ends the run (logs are closed by :meth:`close`).
+        max_frames : int, optional
+            Stop after this many control frames.
+        """
+        wall_frame_s = self.vehicle.frame_dt_s / self.options.speed
+        next_frame = time.monotonic()
+        next_heartbeat = next_frame
+        self._report_events()
+        filenos = self.radio.filenos()
+        while not should_stop():
+            now = time.monotonic()
+            if now >= next_heartbeat:
+                self.heartbeat()
+                next_heartbeat += 1.0
+                if next_heartbeat <= now:
+                    next_heartbeat = now + 1.0
+            if self._restart_clock:  # a reload: give ground stations one frame to react
+                self._restart_clock = False
+                next_frame = time.monotonic() + wall_frame_s
+            if now >= next_frame:
+                started = time.monotonic()
+                self.frame(now)
+                spent = time.monotonic() - started
+                self._load_permille = round(
+                    0.9 * self._load_permille + 100.0 * spent / wall_frame_s
+                )
+                next_frame += wall_frame_s
+                if now - next_frame > _MAX_LAG_S:
+                    self.counters.overruns += 1
+                    next_frame = now
+                if max_frames is not None and self.counters.frames >= max_frames:
+                    break
+            self._receive()
+            wait = min(next_frame, next_heartbeat) - time.monotonic()
+            if wait > 0:
+                try:
+                    select.select(filenos, [], [], wait)
+                except InterruptedError:
+                    continue
+
+    def frame(self, now: float | None = None) -> None:
+        """One control frame: manual-control timeout, step, record, events, telemetry.
+
+        Parameters
+        ----------
+        now : float, optional
+            Wall-clock ``time.monotonic()`` of the frame (default: now).
+        """
+        if now is None:
+            now = time.monotonic()
+        self._check_manual_timeout(now)
+        loads_before = self.vehicle.loads
+        try:
+            self.vehicle.step()
+        except Exception as exc:  # the loop itself failed: report and start over
+            self.statustext(f"crash: {type(exc).__name__}: {exc}", M.MAV_SEVERITY_CRITICAL)
+            self._reload_after_failure()
+            return
+        self.counters.frames += 1
+        if self.vehicle.loads != loads_before:  # the vehicle started over by itself
+            self._loaded(self._load_args[0], self._load_args[1], False)
+        elif self._recorder is not None and self.vehicle.rows_recorded > self._rows_seen:
+            self._rows_seen = self.vehicle.rows_recorded
+            row = self.vehicle.row()[: len(TELEMETRY_COLUMNS)]
+            self._recorder.append([*row, self.vehicle.boot_us * 1e-6, float(self._load_count)])
+            if now - self._last_flush_wall > _TELEMETRY_FLUSH_S:
+                self.flush_telemetry()
+        self._report_events()
+        due = self.scheduler.due(self.vehicle.boot_us)
+        if due:
+            self._emit(due)
+        self.params.pump()
+
+    def _emit(self, msg_ids: list[int]) -> None:
+        snap = self.vehicle.snapshot()
+        stats = self.radio.stats()
+        health = telemetry.LinkHealth(
+            dropped=stats.dropped + self.counters.handler_errors,
+            refused=stats.refused,
+            received=stats.received,
+            load_permille=self._load_permille,
+            gyro_healthy=self.vehicle.gyros_healthy(),
+        )
+        for msg_id in msg_ids:
+            for msg in telemetry.build(msg_id, self.mav, snap, health):
+                self.send(msg)
+
+    def _report_events(self) -> None:
+        for text in self.vehicle.take_events():
+            self.statustext(text)
+
+    def _check_manual_timeout(self, now: float) -> None:
+        if self._last_manual_wall is None:
+            return
+        if now - self._last_manual_wall > self.settings["MAN_TIMEOUT_S"]:
+            self._last_manual_wall = None
+            self.vehicle.set_sticks(0.0, 0.0, 0.0)
+            self.statustext("manual control timeout: sticks neutral", M.MAV_SEVERITY_NOTICE)
+
+    # --- receiving ----------------------------------------------------------------------
+    def _receive(self) -> None:
+        received = self.radio.receive()
+        for link in self.radio.links:
+            if link.new_peer:  # answer a new ground station at once
+                link.new_peer = False
+                self.heartbeat()
+        for link, msg in received:
+            try:
+                self._dispatch(link, msg)
+            except Exception as exc:  # a well-formed message no handler could digest
+                self.counters.handler_errors += 1
+                self._notice("handler", f"dropped {msg.get_type()}: {type(exc).__name__}")
+        refused = self.radio.stats().refused
+        if refused > self._refused_reported:
+            if self._notice("refused", f"refused {refused} unsigned or badly signed packets"):
+                self._refused_reported = refused
+
+    def _notice(self, key: str, text: str) -> bool:
+        """A warning STATUSTEXT, at most one per key every few seconds; True if sent."""
+        now = time.monotonic()
+        if now - self.counters.notices.get(key, -math.inf) < _REFUSAL_NOTICE_S:
+            return False
+        self.counters.notices[key] = now
+        self.statustext(text, M.MAV_SEVERITY_WARNING)
+        return True
+
+    def _for_us(self, msg: mavlink2.MAVLink_message) -> bool:
+        system = getattr(msg, "target_system", 0)
+        component = getattr(msg, "target_component", 0)
+        return system in (0, SYSTEM_ID) and component in (0, COMPONENT_ID)
+
+    def _dispatch(self, link: UdpLink, msg: mavlink2.MAVLink_message) -> None:  # noqa: ARG002
+        kind = msg.get_type()
+        if kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
+            if self._for_us(msg):
+                self.params.handle(msg)
+        elif kind in ("COMMAND_LONG", "COMMAND_INT"):
+            if self._for_us(msg):
+                self._command(msg)
+        elif kind == "MANUAL_CONTROL":
+            if msg.target in (0, SYSTEM_ID):
+                self._manual(msg)
+        elif kind == "REQUEST_DATA_STREAM":
+            if self._for_us(msg):
+                self._data_stream(msg)
+        elif kind == "TIMESYNC":
+            if msg.tc1 == 0:
+                self.send(self.mav.timesync_encode(time.monotonic_ns(), msg.ts1))
+        elif kind == "SYSTEM_TIME":
+            self.send(telemetry.system_time(self.mav, self.vehicle.boot_us))
+        elif kind == "MISSION_REQUEST_LIST":
+            if self._for_us(msg):
+                self.send(self.mav.mission_count_encode(
+                    msg.get_srcSystem(), msg.get_srcComponent(), 0, msg.mission_type))
+        elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
+            if self._for_us(msg):
+                self.send(self.mav.mission_ack_encode(
+                    msg.get_srcSystem(), msg.get_srcComponent(),
+                    M.MAV_MISSION_INVALID_SEQUENCE, msg.mission_type))
+        elif kind in ("MISSION_COUNT", "MISSION_CLEAR_ALL"):
+            if self._for_us(msg):
+                ok = kind == "MISSION_CLEAR_ALL" or msg.count == 0
+                self.send(self.mav.mission_ack_encode(
+                    msg.get_srcSystem(), msg.get_srcComponent(),
+                    M.MAV_MISSION_ACCEPTED if ok else M.MAV_MISSION_UNSUPPORTED,
+                    msg.mission_type))
+
+    def _command(self, msg: mavlink2.MAVLink_message) -> None:
+        self._after_ack = []
+        try:
+            result = commands.execute(self, int(msg.command), commands.command_params(msg))
+        except Exception as exc:
+            self.statustext(f"command {msg.command} failed: {type(exc).__name__}: {exc}",
+                            M.MAV_SEVERITY_ERROR)
+            result, self._after_ack = commands.FAILED, []
+        self.send(self.mav.command_ack_encode(
+            msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()))
+        actions, self._after_ack = self._after_ack, []
+        for action in actions:
+            action()
+        self._report_events()
+
+    def _manual(self, msg: mavlink2.MAVLink_message) -> None:
+        def axis(raw: int) -> float:
+            return 0.0 if raw == _INT16_MAX else max(-1000, min(1000, raw)) / 1000.0
+
+        self.vehicle.set_sticks(axis(msg.y), -axis(msg.x), axis(msg.r))
+        self._last_manual_wall = time.monotonic()
+
+    def _data_stream(self, msg: mavlink2.MAVLink_message) -> None:
+        ids = telemetry.DATA_STREAM_GROUPS.get(int(msg.req_stream_id))
+        if ids is None:
+            return
+        rate = float(msg.req_message_rate)
+        now = self.vehicle.boot_us
+        for msg_id in ids:
+            if msg.start_stop == 0 or rate <= 0.0:
+                self.scheduler.set_interval(msg_id, None, now)
+            else:
+                self.scheduler.set_interval(msg_id, round(1e6 / rate), now)
+
+    # --- cards --------------------------------------------------------------------------
+    def card_by_number(self, number: int) -> Card | None:
+        """Card 0 (the serve card with CARD_* initial conditions) or shipped card k."""
+        if number == 0:
+            s = self.settings
+            return apply_overrides(self.vehicle.serve_card, {
+                "initial.alt_ft": s["CARD_ALT_FT"],
+                "initial.mach": s["CARD_MACH"],
+                "initial.heading_deg": s["CARD_HDG_DEG"] % 360.0,
+            })
+        cards = list(shipped_cards().values())
+        if not 1 <= number <= len(cards):
+            return None
+        from harness.cards import load_card
+
+        return load_card(cards[number - 1])
+
+    def load_card(self, number: int, *, timeline: bool, fly_card: bool) -> int:
+        """Load (and maybe fly) a card by number; a MAV_RESULT."""
+        try:
+            card = self.card_by_number(number)
+        except Exception as exc:
+            self.statustext(f"card {number} not loaded: {exc}", M.MAV_SEVERITY_ERROR)
+            return commands.FAILED
+        if card is None:
+            return commands.DENIED
+        if self.vehicle.mode == "card":
+            self.vehicle.finish_card(stopped=True)
+            self._report_events()
+        self.vehicle.load(card, timeline=timeline, fly_card=fly_card)
+        self._loaded(number, timeline, fly_card)
+        return commands.ACCEPTED
+
+    def _loaded(self, number: int, timeline: bool, fly_card: bool) -> None:
+        self._load_args = (number, timeline, fly_card)
+        self._load_count += 1
+        self._rows_seen = 0
+        self._restart_clock = True
+        self._last_manual_wall = None
+        if number != 0:
+            ic = self.vehicle.card.initial
+            self.settings.update(
+                CARD_ALT_FT=ic.alt_ft, CARD_MACH=ic.mach, CARD_HDG_DEG=ic.heading_deg
+            )
+        self._report_events()
+
+    def stop_card(self) -> int:
+        """End the card being flown and reload it piloted; a MAV_RESULT."""
+        if self.vehicle.mode != "card":
+            return commands.DENIED
+        self.vehicle.finish_card(stopped=True)
+        self._report_events()
+        number = self._load_args[0]
+        self.vehicle.load(self.vehicle.card, timeline=False, fly_card=False)
+        self._loaded(number, False, False)
+        return commands.ACCEPTED
+
+    def reset(self) -> int:
+        """Reload the current card as it was loaded; a MAV_RESULT."""
+        number, timeline, fly_card = self._load_args
+        if self.vehicle.mode == "card":
+            self.vehicle.finish_card(stopped=True)
+            self._report_events()
+        config = self.vehicle.controller_config()
+        self.vehicle.load(self.vehicle.card, timeline=timeline, fly_card=fly_card, config=config)
+        self._loaded(number, timeline, fly_card)
+        return commands.ACCEPTED
+
+    def _reload_after_failure(self) -> None:
+        """Start over piloted at the current card's trim; failing that, at the serve card's."""
+        number, timeline, _fly = self._load_args
+        try:
+            self.vehicle.load(self.vehicle.card, timeline=timeline, fly_card=False)
+        except Exception as exc:
+            self.statustext(f"reload failed ({type(exc).__name__}: {exc}); back to card 0",
+                            M.MAV_SEVERITY_CRITICAL)
+            number, timeline = 0, False
+            self.vehicle.load(self.vehicle.serve_card, timeline=False, fly_card=False)
+        self._loaded(number, timeline, False)
+
+    # --- logs ---------------------------------------------------------------------------
+    def flush_telemetry(self) -> Path | None:
+        """Write ``telemetry.parquet`` with every frame so far (None without a folder)."""
+        self._last_flush_wall = time.monotonic()
+        if self._recorder is None or self.options.telemetry_dir is None:
+            return None
+        if self.radio.tlog is not None:
+            self.radio.tlog.flush()
+        return write_telemetry(self.options.telemetry_dir / TELEMETRY_FILE,
+                               self._recorder.arrays())
+
+    def close(self) -> None:
+        """Write the telemetry file and close links and the tlog (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self.flush_telemetry()
+        finally:
+            self.radio.close()
+
+
+def _severity(text: str) -> int:
+    lowered = text.lower()
+    if lowered.startswith(("abort", "crash")) or "aborted" in lowered:
+        return M.MAV_SEVERITY_CRITICAL
+    if ": fail" in lowered:
+        return M.MAV_SEVERITY_WARNING
+    if lowered.startswith("fault"):
+        return M.MAV_SEVERITY_NOTICE
+    return M.MAV_SEVERITY_INFO

@@ -1,0 +1,250 @@
+"""COMMAND_LONG and COMMAND_INT handling: every command gets a COMMAND_ACK.
+
+Commands (``p1`` .. ``p7`` = param1 .. param7; COMMAND_INT carries the same param1..4):
+
+MAV_CMD_REQUEST_MESSAGE (512)
+    p1 = message id: AUTOPILOT_VERSION, HEARTBEAT or any streamed message (HOME_POSITION,
+    SYSTEM_TIME, ...) is sent once after the ACCEPTED ack; other ids UNSUPPORTED.
+MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES (520)
+    p1 = 1: AUTOPILOT_VERSION after the ACCEPTED ack.
+MAV_CMD_SET_MESSAGE_INTERVAL (511)
+    p1 = message id, p2 = interval us (-1 off, 0 default); UNSUPPORTED for a message that
+    is not streamed.
+MAV_CMD_GET_MESSAGE_INTERVAL (510)
+    MESSAGE_INTERVAL reply (interval -1 when off).
+MAV_CMD_INJECT_FAILURE (420)
+    p1 = FAILURE_UNIT, p2 = FAILURE_TYPE, p3 = instance; see below. A fault is in the tree
+    before the next frame.
+MAV_CMD_COMPONENT_ARM_DISARM (400)
+    arm: ACCEPTED (always armed); disarm: DENIED (in flight).
+MAV_CMD_USER_1 (31010), load card
+    p1 = card number (0: the card ``harness serve`` was started with, or trim flight;
+    k >= 1: the k-th shipped card, ``harness serve --list-cards``), p2 = 1 to keep the
+    card's faults, gyro faults and disturbances while piloted. Re-initializes and trims at
+    the card's initial conditions (card 0: CARD_ALT_FT, CARD_MACH, CARD_HDG_DEG), piloted.
+    DENIED for an unknown number.
+MAV_CMD_USER_2 (31011), start card
+    p1 = card number as above: load it and fly it (its own inputs, faults and
+    disturbances); at its end the verdict is sent as STATUSTEXT
+    ``card NAME end: PASS|FAIL names|ABORTED (reason)`` and the vehicle goes back to
+    piloted flight at the card's trim.
+MAV_CMD_USER_3 (31012), stop card
+    ends the card being flown (verdict ``ABORTED (stopped at T s)``) and reloads it
+    piloted; DENIED when no card is flying.
+MAV_CMD_USER_4 (31013), reset
+    reloads the current card as it was loaded (trim at its initial conditions, same mode,
+    faults and disturbances cleared, controller parameters as the ground set them).
+anything else
+    MAV_RESULT_UNSUPPORTED. A handler that fails answers MAV_RESULT_FAILED with a
+    STATUSTEXT saying why.
+
+MAV_CMD_INJECT_FAILURE:
+
+- FAILURE_UNIT_SYSTEM_SERVO, instance 1..8 = surface as DESIGN.md numbers them (1 left
+  aileron, 2 right aileron, 3 left stabilator, 4 right stabilator, 5 left rudder, 6 right
+  rudder, 7 left canard, 8 right canard), 0 = all: FAILURE_TYPE_OK clears every fault of
+  the surface (mode and loss of effectiveness), STUCK holds the current position, OFF makes
+  it float (no actuator power: the surface trails), WRONG drives it hardover (p4 < 0 to the
+  lower limit, else the upper). SLOW, DELAYED, GARBAGE, INTERMITTENT: UNSUPPORTED (the
+  actuator model has no such fault).
+- FAILURE_UNIT_SENSOR_GYRO, instance 1 p (roll), 2 q (pitch), 3 r (yaw), 0 all:
+  OK clears (failure off, bias 0, noise back to the card's), OFF reads zero, STUCK holds its
+  output, WRONG adds a bias of p4 deg/s (2 deg/s when p4 is 0), GARBAGE sets the noise
+  standard deviation to p4 deg/s (1 deg/s when p4 is 0); SLOW, DELAYED, INTERMITTENT:
+  UNSUPPORTED.
+- Any other unit: UNSUPPORTED. An instance out of range: DENIED.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.properties import GYROS, SURFACES
+
+from .vehicle import GyroFailure, SurfaceFault
+
+if TYPE_CHECKING:
+    from .bridge import Bridge
+
+M = mavlink2
+ACCEPTED = M.MAV_RESULT_ACCEPTED
+DENIED = M.MAV_RESULT_DENIED
+UNSUPPORTED = M.MAV_RESULT_UNSUPPORTED
+FAILED = M.MAV_RESULT_FAILED
+
+CMD_LOAD_CARD = M.MAV_CMD_USER_1
+CMD_START_CARD = M.MAV_CMD_USER_2
+CMD_STOP_CARD = M.MAV_CMD_USER_3
+CMD_RESET = M.MAV_CMD_USER_4
+
+_DEFAULT_GYRO_BIAS_DPS = 2.0
+_DEFAULT_GYRO_NOISE_DPS = 1.0
+
+Handler = Callable[["Bridge", list[float]], int]
+
+
+def _request_message(bridge: Bridge, p: list[float]) -> int:
+    msg_id = _as_int(p[0])
+    if msg_id is None or not bridge.can_send_once(msg_id):
+        return UNSUPPORTED
+    bridge.after_ack(lambda: bridge.send_once(msg_id))
+    return ACCEPTED
+
+
+def _request_capabilities(bridge: Bridge, p: list[float]) -> int:
+    if _as_int(p[0]) != 1:
+        return ACCEPTED
+    bridge.after_ack(lambda: bridge.send_once(M.MAVLINK_MSG_ID_AUTOPILOT_VERSION))
+    return ACCEPTED
+
+
+def _set_interval(bridge: Bridge, p: list[float]) -> int:
+    msg_id, interval = _as_int(p[0]), _as_int(p[1])
+    if msg_id is None or interval is None:
+        return DENIED
+    if not bridge.scheduler.supports(msg_id):
+        return UNSUPPORTED
+    if interval == 0:
+        bridge.scheduler.set_default(msg_id, bridge.vehicle.boot_us)
+    elif interval < 0:
+        if interval != -1:
+            return DENIED
+        bridge.scheduler.set_interval(msg_id, None, bridge.vehicle.boot_us)
+    else:
+        bridge.scheduler.set_interval(msg_id, interval, bridge.vehicle.boot_us)
+    return ACCEPTED
+
+
+def _get_interval(bridge: Bridge, p: list[float]) -> int:
+    msg_id = _as_int(p[0])
+    if msg_id is None or not bridge.scheduler.supports(msg_id):
+        return UNSUPPORTED
+    interval = bridge.scheduler.interval_us(msg_id)
+    reply = bridge.mav.message_interval_encode(msg_id, -1 if interval is None else interval)
+    bridge.after_ack(lambda: bridge.send(reply))
+    return ACCEPTED
+
+
+def _arm_disarm(bridge: Bridge, p: list[float]) -> int:  # noqa: ARG001
+    return ACCEPTED if p[0] == 1.0 else DENIED
+
+
+def _instances(count: int, instance: int | None) -> list[int] | None:
+    if instance is None or not 0 <= instance <= count:
+        return None
+    return list(range(count)) if instance == 0 else [instance - 1]
+
+
+def _inject_failure(bridge: Bridge, p: list[float]) -> int:
+    unit, kind, instance = _as_int(p[0]), _as_int(p[1]), _as_int(p[2])
+    vehicle = bridge.vehicle
+    if unit == M.FAILURE_UNIT_SYSTEM_SERVO:
+        servo_modes = {
+            M.FAILURE_TYPE_STUCK: SurfaceFault.STUCK,
+            M.FAILURE_TYPE_OFF: SurfaceFault.FLOAT,
+            M.FAILURE_TYPE_WRONG: (SurfaceFault.HARDOVER_DOWN if p[3] < 0
+                                   else SurfaceFault.HARDOVER_UP),
+        }
+        if kind != M.FAILURE_TYPE_OK and kind not in servo_modes:
+            return UNSUPPORTED
+        targets = _instances(len(SURFACES), instance)
+        if targets is None:
+            return DENIED
+        for i in targets:
+            if kind == M.FAILURE_TYPE_OK:
+                vehicle.clear_surface(SURFACES[i])
+            else:
+                vehicle.set_surface_mode(SURFACES[i], servo_modes[kind])
+        return ACCEPTED
+    if unit == M.FAILURE_UNIT_SENSOR_GYRO:
+        supported = (M.FAILURE_TYPE_OK, M.FAILURE_TYPE_OFF, M.FAILURE_TYPE_STUCK,
+                     M.FAILURE_TYPE_WRONG, M.FAILURE_TYPE_GARBAGE)
+        if kind not in supported:
+            return UNSUPPORTED
+        targets = _instances(len(GYROS), instance)
+        if targets is None:
+            return DENIED
+        amount = p[3] if math.isfinite(p[3]) and p[3] != 0.0 else None
+        for i in targets:
+            gyro = GYROS[i]
+            if kind == M.FAILURE_TYPE_OK:
+                vehicle.clear_gyro(gyro)
+            elif kind == M.FAILURE_TYPE_OFF:
+                vehicle.set_gyro_mode(gyro, GyroFailure.OFF)
+            elif kind == M.FAILURE_TYPE_STUCK:
+                vehicle.set_gyro_mode(gyro, GyroFailure.STUCK)
+            elif kind == M.FAILURE_TYPE_WRONG:
+                bias = amount if amount is not None else _DEFAULT_GYRO_BIAS_DPS
+                vehicle.set_gyro_bias_radps(gyro, math.radians(bias))
+                bridge.statustext(f"fault gyro {gyro} on (bias {bias:g} deg/s)")
+            else:
+                noise = abs(amount) if amount is not None else _DEFAULT_GYRO_NOISE_DPS
+                vehicle.set_gyro_noise_radps(gyro, math.radians(noise))
+                bridge.statustext(f"fault gyro {gyro} on (noise {noise:g} deg/s)")
+        return ACCEPTED
+    return UNSUPPORTED
+
+
+def _load_card(bridge: Bridge, p: list[float]) -> int:
+    number = _as_int(p[0])
+    if number is None:
+        return DENIED
+    return bridge.load_card(number, timeline=p[1] == 1.0, fly_card=False)
+
+
+def _start_card(bridge: Bridge, p: list[float]) -> int:
+    number = _as_int(p[0])
+    if number is None:
+        return DENIED
+    return bridge.load_card(number, timeline=True, fly_card=True)
+
+
+def _stop_card(bridge: Bridge, p: list[float]) -> int:  # noqa: ARG001
+    return bridge.stop_card()
+
+
+def _reset(bridge: Bridge, p: list[float]) -> int:  # noqa: ARG001
+    return bridge.reset()
+
+
+#: MAV_CMD -> handler(bridge, params) -> MAV_RESULT
+HANDLERS: dict[int, Handler] = {
+    M.MAV_CMD_REQUEST_MESSAGE: _request_message,
+    M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: _request_capabilities,
+    M.MAV_CMD_SET_MESSAGE_INTERVAL: _set_interval,
+    M.MAV_CMD_GET_MESSAGE_INTERVAL: _get_interval,
+    M.MAV_CMD_INJECT_FAILURE: _inject_failure,
+    M.MAV_CMD_COMPONENT_ARM_DISARM: _arm_disarm,
+    CMD_LOAD_CARD: _load_card,
+    CMD_START_CARD: _start_card,
+    CMD_STOP_CARD: _stop_card,
+    CMD_RESET: _reset,
+}
+
+
+def _as_int(x: float) -> int | None:
+    """An integral float as int (None for NaN, infinities and fractions)."""
+    if not math.isfinite(x) or x != math.floor(x) or abs(x) > 2**31:
+        return None
+    return int(x)
+
+
+def command_params(msg: mavlink2.MAVLink_message) -> list[float]:
+    """param1..param7 of a COMMAND_LONG, or param1..4, x, y, z of a COMMAND_INT."""
+    if msg.get_type() == "COMMAND_LONG":
+        names = ("param1", "param2", "param3", "param4", "param5", "param6", "param7")
+    else:
+        names = ("param1", "param2", "param3", "param4", "x", "y", "z")
+    return [float(getattr(msg, n)) for n in names]
+
+
+def execute(bridge: Bridge, command: int, params: list[float]) -> int:
+    """Run one command; its MAV_RESULT (UNSUPPORTED when unknown)."""
+    handler = HANDLERS.get(command)
+    if handler is None:
+        return UNSUPPORTED
+    return handler(bridge, params)

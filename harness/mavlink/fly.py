@@ -1,0 +1,548 @@
+"""``harness fly CARD --connect URL --out DIR``: fly a card against a live ``harness serve``.
+
+A ground-side card driver. It
+
+1. connects (``udpin:HOST:PORT`` to listen where the vehicle sends, e.g. the default
+   ``udpin:127.0.0.1:14550``, or ``udpout:HOST:PORT`` to a ``serve --listen`` port) and
+   waits for the vehicle's HEARTBEAT;
+2. loads the card on the vehicle: a shipped card by its number (MAV_CMD_USER_1, ``p1`` = k),
+   any other card as card 0 with its initial conditions as CARD_ALT_FT, CARD_MACH and
+   CARD_HDG_DEG (then ``serve`` must have been started with the same card: plant, sensor and
+   onboard-model settings cannot travel over MAVLink, and fly checks the loaded card's name);
+3. sets the controller through parameters (CTL_MODE and every ``controller.params`` entry of
+   the card, checked against the echoed PARAM_VALUE), asks for the ``TELEM`` row
+   (DEBUG_FLOAT_ARRAY) every control frame, and resets the vehicle (MAV_CMD_USER_4) so the
+   card's clock starts at 0 at trim;
+4. for every row received (frame k at ``t``) sends what frame k+1 needs: MANUAL_CONTROL
+   with the card's sticks at ``t + dt`` (rate-command cards are converted to stick
+   positions through the card's command gradients), the faults due by then as
+   MAV_CMD_INJECT_FAILURE (stuck, float = OFF, hardover = WRONG with p4 = direction, gyro
+   off/stuck, end of a fault = OK) or parameters (lock: SIM_LOCK_SRVn then SIM_FAIL_SRVn;
+   loss: SIM_LOE_SRVn; gyro bias and noise: SIM_GYR_BIAS_x, SIM_GYR_NOISE_x) and the
+   disturbance moments as SIM_DIST_ROLL/PITCH/YAW;
+5. stops after the card's duration (or an abort STATUSTEXT), clears faults and
+   disturbances, and evaluates the card's criteria on the rows it recorded (subsampled to
+   the card's recording rate) into ``DIR/metrics.json`` (the fields of ``harness run``,
+   plus ``mavlink``: rows received and missing, late inputs, refused parameters and
+   commands), ``DIR/telemetry.parquet``, ``DIR/card.yaml`` and the plots of ``harness run``
+   (``--no-plots`` skips them).
+
+Exit codes as ``harness run``: 0 PASS, 1 FAIL or ABORTED, 2 bad input or no vehicle.
+The inputs reach the vehicle in time for the next frame as long as one frame of wall-clock
+time (``dt / speed``) exceeds the round trip; ``mavlink.late_inputs`` counts the frames
+whose recorded rate command differs from the one sent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.cards import Card, CardError, evaluate_criteria, load_card, shipped_cards
+from harness.cards.schema import TELEMETRY_COLUMNS, signal_column
+from harness.cli import UserError
+from harness.properties import AXES, GYROS, SURFACES
+
+from . import commands
+from .ground import GroundStation, NoAnswer
+from .params import CONTROLLER_MODES, INT32, REAL32, controller_param_names
+from .telemetry import TELEM_ARRAY_COLUMNS, telem_row_from_array
+from .vehicle import SurfaceFault
+
+M = mavlink2
+_EPS_S = 1e-9
+_CONNECT_TIMEOUT_S = 10.0
+_ROW_TIMEOUT_S = 5.0
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """Declare the arguments of ``harness fly``."""
+    parser.add_argument("card", help="card file or shipped card name")
+    parser.add_argument("--connect", required=True, metavar="URL",
+                        help="udpin:HOST:PORT (listen) or udpout:HOST:PORT (the serve's --listen)")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR",
+                        help="folder for metrics.json and telemetry.parquet")
+    parser.add_argument("--seed", type=int, default=None, help="run seed (default: the card's)")
+    parser.add_argument("--signing-key", type=Path, metavar="FILE", help="sign what is sent")
+    parser.add_argument("--tlog", type=Path, metavar="FILE", help="write the traffic to a tlog")
+    parser.add_argument("--timeout", type=float, default=_CONNECT_TIMEOUT_S, metavar="S",
+                        help=f"seconds to wait for the vehicle (default {_CONNECT_TIMEOUT_S:g})")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+# --- the card as MAVLink actions ----------------------------------------------------------
+@dataclass(frozen=True)
+class Action:
+    """Something to send before the frame at ``time_s``."""
+
+    time_s: float
+    text: str
+    kind: str                    # "command" or "param"
+    command: int = 0
+    params: tuple[float, ...] = ()
+    name: str = ""
+    value: float = 0.0
+    ptype: int = REAL32
+
+
+def _servo(surface: str) -> int:
+    return SURFACES.index(surface) + 1
+
+
+def _inject(t: float, text: str, unit: int, kind: int, instance: int, p4: float = 0.0) -> Action:
+    return Action(t, text, "command", M.MAV_CMD_INJECT_FAILURE,
+                  (float(unit), float(kind), float(instance), p4))
+
+
+def _param(t: float, text: str, name: str, value: float, ptype: int = REAL32) -> Action:
+    return Action(t, text, "param", name=name, value=value, ptype=ptype)
+
+
+def _surface_targets(surface: str) -> list[str]:
+    return list(SURFACES) if surface == "all" else [surface]
+
+
+def fault_actions(card: Card) -> list[Action]:
+    """The card's faults and gyro faults as MAVLink actions, in time order."""
+    out: list[Action] = []
+    servo = M.FAILURE_UNIT_SYSTEM_SERVO
+    for f in card.faults:
+        on = f"fault {f.id} on"
+        for s in _surface_targets(f.surface):
+            n = _servo(s)
+            if f.kind == "lock":
+                mode = SurfaceFault.LOCK_TRIM if f.relative_to == "trim" else SurfaceFault.LOCK
+                out.append(_param(f.start_s, on, f"SIM_LOCK_SRV{n}", f.angle_deg))
+                out.append(_param(f.start_s, on, f"SIM_FAIL_SRV{n}", mode, INT32))
+            elif f.kind == "loss":
+                out.append(_param(f.start_s, on, f"SIM_LOE_SRV{n}", 1.0 - f.effectiveness))
+            elif f.kind == "stuck":
+                out.append(_inject(f.start_s, on, servo, M.FAILURE_TYPE_STUCK, n))
+            elif f.kind == "float":
+                out.append(_inject(f.start_s, on, servo, M.FAILURE_TYPE_OFF, n))
+            else:
+                out.append(_inject(f.start_s, on, servo, M.FAILURE_TYPE_WRONG, n, f.direction))
+            if f.end_s is not None:
+                out.append(_inject(f.end_s, f"fault {f.id} off", servo, M.FAILURE_TYPE_OK, n))
+    gyro = M.FAILURE_UNIT_SENSOR_GYRO
+    for f in card.gyro_faults:
+        n = GYROS.index(f.gyro) + 1
+        g = f.gyro.upper()
+        on = f"fault {f.id} on"
+        if f.kind == "off":
+            out.append(_inject(f.start_s, on, gyro, M.FAILURE_TYPE_OFF, n))
+        elif f.kind == "stuck":
+            out.append(_inject(f.start_s, on, gyro, M.FAILURE_TYPE_STUCK, n))
+        elif f.kind == "bias":
+            base = getattr(card.sensors.gyro_bias_dps, f.gyro)
+            out.append(_param(f.start_s, on, f"SIM_GYR_BIAS_{g}", base + f.bias_dps))
+        else:
+            out.append(_param(f.start_s, on, f"SIM_GYR_NOISE_{g}", f.noise_dps))
+        if f.end_s is not None:
+            out.append(_inject(f.end_s, f"fault {f.id} off", gyro, M.FAILURE_TYPE_OK, n))
+    return sorted(out, key=lambda a: a.time_s)
+
+
+def stick_schedule(card: Card, t_s: np.ndarray) -> np.ndarray:
+    """Stick positions (lateral, longitudinal, pedals) at ``t_s``, shape (n, 3).
+
+    Rate-command cards are turned into stick positions through the command gradients.
+
+    Raises
+    ------
+    UserError
+        When a rate command needs more than full stick.
+    """
+    if card.rate_commands is None:
+        return np.stack(card.stick_inputs_norm(t_s), axis=1)
+    p, q, r = card.rate_commands_radps(t_s)
+    g = card.command_gradients
+    sticks = np.stack([np.rad2deg(p) / g.roll_dps, np.rad2deg(q) / g.pitch_dps,
+                       np.rad2deg(r) / g.yaw_dps], axis=1)
+    if np.max(np.abs(sticks), initial=0.0) > 1.0 + 1e-9:
+        raise UserError(f"{card.name}: a rate command exceeds full stick at the card's "
+                        "command gradients; it cannot be flown with MANUAL_CONTROL")
+    return sticks
+
+
+def check_flyable(card: Card) -> None:
+    """Refuse cards whose criteria need signals MAVLink does not carry."""
+    carried = set(TELEMETRY_COLUMNS)
+    for crit in card.criteria:
+        signal = getattr(crit, "signal", None)
+        if signal is not None and signal_column(signal)[0] not in carried:
+            raise UserError(f"{card.name}: criterion {crit.name} needs '{signal}', which the "
+                            "vehicle does not send (only the standard telemetry columns)")
+
+
+# --- flying --------------------------------------------------------------------------------
+@dataclass
+class FlightLog:
+    """What the driver saw and did."""
+
+    rows: dict[int, list[float]] = field(default_factory=dict)
+    statustext: list[str] = field(default_factory=list)
+    acks: list[tuple[int, int]] = field(default_factory=list)
+    param_echoes: list[tuple[str, float]] = field(default_factory=list)
+    abort_reason: str | None = None
+    sent_cmd_radps: dict[int, tuple[float, float, float]] = field(default_factory=dict)
+    refused: list[str] = field(default_factory=list)
+
+
+def _text(msg: mavlink2.MAVLink_message) -> str:
+    text = msg.text
+    return text.decode("utf-8", "replace") if isinstance(text, bytes) else str(text)
+
+
+class CardDriver:
+    """Fly one card against a live vehicle.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+    station : GroundStation
+        Connected ground station.
+    seed : int
+        Run seed (noise disturbances).
+    """
+
+    def __init__(self, card: Card, station: GroundStation, seed: int) -> None:
+        self.card = card
+        self.gs = station
+        self.seed = seed
+        self.log = FlightLog()
+        self.dt_s = 1.0 / card.controller_rate_hz
+        self.frames = int(round(card.duration_s * card.controller_rate_hz))
+        t = np.arange(self.frames + 1) * self.dt_s
+        self.sticks = stick_schedule(card, t)
+        self.commands_radps = np.stack(card.rate_commands_radps(t), axis=1)
+        moments = card.disturbance_moments_lbsft(t, seed=seed)
+        self.disturbance = {a: moments[a] for a in AXES} if card.disturbances else {}
+        self.actions = fault_actions(card)
+        self._next_action = 0
+        self._last_dist: dict[str, float] = {}
+        self._collecting = False
+        self._armed = False
+        station.on_message = self._on_message
+
+    def _on_message(self, msg: mavlink2.MAVLink_message) -> None:
+        kind = msg.get_type()
+        if kind == "DEBUG_FLOAT_ARRAY" and self._collecting:
+            row = telem_row_from_array(msg)
+            if row is not None:
+                k = int(round(row["time_s"] / self.dt_s))
+                if 0 <= k < self.frames:
+                    self.log.rows[k] = [row.get(c, math.nan) for c in TELEMETRY_COLUMNS]
+                    self._drive(k)
+        elif kind == "STATUSTEXT":
+            text = _text(msg)
+            self.log.statustext.append(text)
+            if self._collecting and text.startswith("ABORTED"):
+                self.log.abort_reason = text.partition(":")[2].strip() or text
+        elif kind == "COMMAND_ACK":
+            self.log.acks.append((int(msg.command), int(msg.result)))
+            if (self._armed and msg.command == commands.CMD_RESET
+                    and msg.result == M.MAV_RESULT_ACCEPTED):
+                self._armed = False
+                self._collecting = True  # every row after this ack is from the reset loop
+            if msg.result != M.MAV_RESULT_ACCEPTED:
+                self.log.refused.append(f"command {msg.command} result {msg.result}")
+        elif kind == "PARAM_VALUE" and self._collecting:
+            pid = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+            self.log.param_echoes.append((pid, float(msg.param_value)))
+
+    # --- setup ------------------------------------------------------------------------
+    def setup(self) -> None:
+        """Load the card, set the controller, request rows, reset to trim at t = 0."""
+        gs, card = self.gs, self.card
+        number = shipped_number(card)
+        if number == 0:
+            ic = card.initial
+            for name, value in (("CARD_ALT_FT", ic.alt_ft), ("CARD_MACH", ic.mach),
+                                ("CARD_HDG_DEG", ic.heading_deg)):
+                self._set_checked(name, value, REAL32)
+        loaded = f"card {card.name} loaded"
+        seen = len(self.log.statustext)
+        self._command_checked(commands.CMD_LOAD_CARD, float(number), 0.0)
+        deadline = time.monotonic() + 10.0
+        while not any(t.startswith(loaded) for t in self.log.statustext[seen:]):
+            if time.monotonic() > deadline:
+                names = [t for t in self.log.statustext[seen:] if t.startswith("card ")]
+                raise UserError(f"the vehicle did not load card {card.name} ({names or 'no'} "
+                                "answer): start harness serve with this card")
+            gs.poll(0.05)
+        self._set_checked("CTL_MODE", CONTROLLER_MODES.index(card.controller.mode), INT32)
+        by_field = {}
+        names = controller_param_names(_default_config())
+        for pname, (fname, index) in names.items():
+            if index is None:
+                by_field[fname] = pname
+        for fname, value in card.controller.params.items():
+            if fname not in by_field or isinstance(value, str):
+                raise UserError(f"{card.name}: controller.params.{fname} has no parameter")
+            kind = INT32 if isinstance(getattr(_default_config(), fname), bool | int) else REAL32
+            self._set_checked(by_field[fname], float(value), kind)
+        result = gs.set_message_rate(M.MAVLINK_MSG_ID_DEBUG_FLOAT_ARRAY, card.controller_rate_hz)
+        if result != M.MAV_RESULT_ACCEPTED:
+            raise UserError(f"the vehicle refused the telemetry row stream (result {result})")
+        self._armed = True
+        self._command_checked(commands.CMD_RESET)
+
+    def _set_checked(self, name: str, value: float, kind: int) -> None:
+        try:
+            echoed = self.gs.param_set(name, value, kind)
+        except NoAnswer:
+            raise UserError(f"no PARAM_VALUE for {name}") from None
+        if not math.isclose(echoed, value, rel_tol=1e-6, abs_tol=1e-6):
+            raise UserError(f"the vehicle refused {name} = {value:g} (kept {echoed:g})")
+
+    def _command_checked(self, command: int, *params: float) -> None:
+        try:
+            result = self.gs.command(command, *params)
+        except NoAnswer:
+            raise UserError(f"no COMMAND_ACK for command {command}") from None
+        if result != M.MAV_RESULT_ACCEPTED:
+            raise UserError(f"the vehicle refused command {command} (result {result})")
+
+    # --- per frame ----------------------------------------------------------------------
+    def _drive(self, k: int) -> None:
+        """Frame k was flown: send what frame k+1 needs."""
+        nxt = k + 1
+        if nxt > self.frames:
+            return
+        t_next = nxt * self.dt_s
+        while (self._next_action < len(self.actions)
+               and self.actions[self._next_action].time_s <= t_next + _EPS_S):
+            self._send(self.actions[self._next_action])
+            self._next_action += 1
+        for axis, series in self.disturbance.items():
+            value = float(series[min(nxt, len(series) - 1)])
+            if self._last_dist.get(axis) != value:
+                self.gs.param_set_nowait(f"SIM_DIST_{axis.upper()}", value, REAL32)
+                self._last_dist[axis] = value
+        lat, lon, ped = (float(x) for x in self.sticks[min(nxt, self.frames)])
+        self.gs.manual_control(lat, lon, ped)
+        g = self.card.command_gradients
+        self.log.sent_cmd_radps[nxt] = tuple(
+            math.radians(gr) * round(1000 * max(-1.0, min(1.0, s))) / 1000
+            for s, gr in ((lat, g.roll_dps), (lon, g.pitch_dps), (ped, g.yaw_dps))
+        )
+
+    def _send(self, action: Action) -> None:
+        if action.kind == "command":
+            self.gs.command_nowait(action.command, *action.params)
+        else:
+            self.gs.param_set_nowait(action.name, action.value, action.ptype)
+
+    def fly(self) -> None:
+        """Run the card to its end (or an abort)."""
+        self._drive(-1)  # frame 0 needs its inputs before it flies (sent after the reset)
+        last_row_wall = time.monotonic()
+        count = 0
+        while self.log.abort_reason is None:
+            self.gs.poll(0.02)
+            if len(self.log.rows) != count:
+                count = len(self.log.rows)
+                last_row_wall = time.monotonic()
+            if self.log.rows and max(self.log.rows) >= self.frames - 1:
+                break
+            if time.monotonic() - last_row_wall > _ROW_TIMEOUT_S:
+                self.log.abort_reason = "lost the vehicle's telemetry rows"
+        self._collecting = False
+
+    def finish(self) -> None:
+        """Leave the vehicle clean: faults cleared, no disturbance, rows off."""
+        gs = self.gs
+        for unit in (M.FAILURE_UNIT_SYSTEM_SERVO, M.FAILURE_UNIT_SENSOR_GYRO):
+            gs.command_nowait(M.MAV_CMD_INJECT_FAILURE, unit, M.FAILURE_TYPE_OK, 0)
+        for axis in AXES:
+            gs.param_set_nowait(f"SIM_DIST_{axis.upper()}", 0.0, REAL32)
+        gs.command_nowait(M.MAV_CMD_SET_MESSAGE_INTERVAL, M.MAVLINK_MSG_ID_DEBUG_FLOAT_ARRAY, -1)
+        gs.poll(0.1)
+
+    # --- results ------------------------------------------------------------------------
+    def telemetry(self) -> dict[str, np.ndarray]:
+        """Recorded rows at the card's recording rate, as named columns."""
+        every = self.card.controller_rate_hz // self.card.record_rate_hz
+        keys = [k for k in sorted(self.log.rows) if 0 <= k < self.frames and k % every == 0]
+        data = np.array([self.log.rows[k] for k in keys], dtype=np.float64).reshape(
+            -1, len(TELEMETRY_COLUMNS))
+        return {c: data[:, i] for i, c in enumerate(TELEMETRY_COLUMNS)}
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Rows missing, late inputs, refusals."""
+        got = set(self.log.rows)
+        missing = [k for k in range(self.frames) if k not in got]
+        late = 0
+        cols = [TELEMETRY_COLUMNS.index(c) for c in ("p_cmd_radps", "q_cmd_radps", "r_cmd_radps")]
+        for k, sent in self.log.sent_cmd_radps.items():
+            row = self.log.rows.get(k)
+            if row is not None and any(abs(row[c] - s) > 1e-5 for c, s in zip(cols, sent,
+                                                                               strict=True)):
+                late += 1
+        return {
+            "rows_received": len(got),
+            "rows_missing": len(missing),
+            "late_inputs": late,
+            "refused": self.log.refused,
+            "statustext": self.log.statustext[-50:],
+        }
+
+
+def shipped_number(card: Card) -> int:
+    """The card's MAV_CMD_USER_1 number: k for the k-th shipped card equal to it, else 0."""
+    for k, path in enumerate(shipped_cards().values(), start=1):
+        try:
+            if load_card(path) == card:
+                return k
+        except CardError:
+            continue
+    return 0
+
+
+def _default_config() -> Any:
+    from adaptive.controller import ControllerConfig
+
+    return ControllerConfig()
+
+
+def build_metrics(card: Card, driver: CardDriver, seed: int, wall_s: float) -> dict[str, Any]:
+    """``metrics.json`` content, the fields of ``harness run``."""
+    from harness.run import summary_metrics
+
+    tel = driver.telemetry()
+    windows = card.timeline_windows_s()
+    abort = driver.log.abort_reason
+    if len(tel["time_s"]):
+        criteria = [vars(c) for c in evaluate_criteria(card, tel, windows)]
+        summary = summary_metrics(card, tel, windows)
+    else:
+        criteria, summary = [], {"max_error_dps": {}, "node_count": {}, "time_saturated_s": 0.0}
+    for c in criteria:
+        c["value"] = c["value"] if math.isfinite(c["value"]) else None
+        c["passed"] = bool(c["passed"])
+    if abort is not None:
+        verdict = "ABORTED"
+    else:
+        verdict = "PASS" if all(c["passed"] for c in criteria) else "FAIL"
+    flown_s = float(tel["time_s"][-1] + driver.dt_s) if len(tel["time_s"]) else 0.0
+    return {
+        "card": card.name,
+        "controller": card.controller.mode,
+        "seed": seed,
+        "verdict": verdict,
+        "abort_reason": abort,
+        "criteria": criteria,
+        **summary,
+        "duration_s": flown_s,
+        "wall_time_s": wall_s,
+        "realtime_factor": flown_s / wall_s if wall_s > 0 else None,
+        "mavlink": driver.diagnostics(),
+    }
+
+
+def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
+             key: bytes | None = None, tlog: Path | None = None,
+             timeout_s: float = _CONNECT_TIMEOUT_S, plots: bool = True) -> dict[str, Any]:
+    """Fly a card against a live vehicle; write ``metrics.json``, ``telemetry.parquet``,
+    ``card.yaml`` and (with ``plots``) the plots of ``harness run``.
+
+    Returns
+    -------
+    dict
+        The metrics.
+
+    Raises
+    ------
+    UserError
+        When the vehicle cannot be reached or refuses to set the card up.
+    """
+    from harness.record import TELEMETRY_FILE, write_telemetry
+    from harness.run import CARD_FILE, METRICS_FILE
+
+    check_flyable(card)
+    run_seed = card.seed if seed is None else seed
+    try:
+        station = GroundStation(url, key=key, tlog=str(tlog) if tlog else None)
+    except (OSError, ValueError) as exc:
+        raise UserError(f"--connect {url}: {exc}") from None
+    driver = CardDriver(card, station, run_seed)
+    try:
+        try:
+            station.wait_heartbeat(timeout_s)
+        except NoAnswer:
+            raise UserError(f"no vehicle heard on {url} within {timeout_s:g} s") from None
+        driver.setup()
+        started = time.perf_counter()
+        try:
+            driver.fly()
+        except KeyboardInterrupt:
+            driver.log.abort_reason = "interrupted (Ctrl-C)"
+        wall_s = time.perf_counter() - started
+        driver.finish()
+    finally:
+        station.close()
+    metrics = build_metrics(card, driver, run_seed, wall_s)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tel = driver.telemetry()
+    write_telemetry(out_dir / TELEMETRY_FILE, tel)
+    (out_dir / CARD_FILE).write_text(yaml.safe_dump(
+        card.model_dump(mode="json", by_alias=True, exclude_defaults=True), sort_keys=False))
+    tmp = out_dir / (METRICS_FILE + ".part")
+    tmp.write_text(json.dumps(metrics, indent=2) + "\n")
+    tmp.replace(out_dir / METRICS_FILE)
+    if plots and len(tel["time_s"]):
+        from harness.onboard import onboard_model
+        from harness.plots import write_run_plots
+
+        limits = {name: (math.degrees(lim.min_rad), math.degrees(lim.max_rad))
+                  for name, lim in onboard_model().limits.items()}
+        write_run_plots(out_dir, tel, limits, card.timeline_windows_s(),
+                        f"{card.name} ({card.controller.mode}, over MAVLink)")
+    return metrics
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run ``harness fly``."""
+    from harness.run import resolve_card_path
+
+    try:
+        card = load_card(resolve_card_path(args.card))
+    except CardError as exc:
+        raise UserError(str(exc)) from None
+    key = None
+    if args.signing_key is not None:
+        from .links import load_signing_key
+
+        try:
+            key = load_signing_key(args.signing_key)
+        except (OSError, ValueError) as exc:
+            raise UserError(f"--signing-key {args.signing_key}: {exc}") from None
+    try:
+        metrics = fly_card(card, args.connect, args.out, seed=args.seed, key=key,
+                           tlog=args.tlog, timeout_s=args.timeout, plots=not args.no_plots)
+    except KeyboardInterrupt:
+        raise UserError("interrupted while setting the card up; nothing was flown") from None
+    print(f"{card.name}: {metrics['verdict']}"
+          + (f" ({metrics['abort_reason']})" if metrics["abort_reason"] else ""))
+    for c in metrics["criteria"]:
+        mark = "pass" if c["passed"] else "FAIL"
+        print(f"  {mark} {c['name']}: {c['value']} (limit {c['limit']} {c['unit']})")
+    diag = metrics["mavlink"]
+    print(f"  rows {diag['rows_received']} received, {diag['rows_missing']} missing, "
+          f"{diag['late_inputs']} late inputs")
+    return 0 if metrics["verdict"] == "PASS" else 1
+
+
+__all__ = ["TELEM_ARRAY_COLUMNS", "CardDriver", "fly_card", "fault_actions", "stick_schedule"]

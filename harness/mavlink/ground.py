@@ -1,0 +1,354 @@
+"""A small ground station over one link: the client side ``harness fly`` (and tests) use.
+
+It keeps its own MAVLink identity (system 255, component 190, as ground stations do), sends a
+HEARTBEAT every second while it polls, and hands every message it receives to an optional
+``on_message`` callback, so telemetry is recorded even while it waits for an answer.
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import time
+from collections.abc import Callable
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from .links import Radio, Tlog, UdpLink, parse_endpoint
+from .params import INT32, REAL32, decode_value, encode_value
+
+M = mavlink2
+GCS_SYSTEM_ID = 255
+GCS_COMPONENT_ID = 190
+VEHICLE_SYSTEM_ID = 1
+VEHICLE_COMPONENT_ID = 1
+
+
+class NoAnswer(TimeoutError):
+    """The vehicle did not answer in time."""
+
+
+class GroundStation:
+    """A ground station on one link.
+
+    Parameters
+    ----------
+    url : str
+        ``udpin:HOST:PORT`` (listen where the vehicle sends) or ``udpout:HOST:PORT`` (send to
+        the vehicle's ``--listen`` port).
+    key : bytes, optional
+        Signing key: sign everything sent.
+    tlog : path, optional
+        ``.tlog`` of the traffic.
+    on_message : callable, optional
+        Called with every message received.
+    """
+
+    def __init__(
+        self,
+        url: str,
+        *,
+        key: bytes | None = None,
+        tlog: str | None = None,
+        on_message: Callable[[mavlink2.MAVLink_message], None] | None = None,
+    ) -> None:
+        self.radio = Radio(
+            [parse_endpoint(url)],
+            system_id=GCS_SYSTEM_ID,
+            component_id=GCS_COMPONENT_ID,
+            key=key,
+            allow_unsigned=(lambda _msg_id: True) if key is not None else None,
+            tlog=Tlog(tlog) if tlog is not None else None,
+        )
+        self.mav = self.radio.mav
+        self.on_message = on_message
+        self._next_heartbeat = 0.0
+        self._waiters: list[tuple[Callable[[mavlink2.MAVLink_message], bool], list]] = []
+
+    @property
+    def link(self) -> UdpLink:
+        """The one link."""
+        return self.radio.links[0]
+
+    def send(self, msg: mavlink2.MAVLink_message) -> None:
+        """Send one message."""
+        self.mav.send(msg)
+
+    def heartbeat(self) -> None:
+        """Send a ground-station HEARTBEAT."""
+        self.send(self.mav.heartbeat_encode(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0,
+                                            M.MAV_STATE_ACTIVE))
+
+    def poll(self, timeout_s: float = 0.0) -> list[mavlink2.MAVLink_message]:
+        """Receive what is pending, waiting up to ``timeout_s`` for the first packet."""
+        now = time.monotonic()
+        if now >= self._next_heartbeat:
+            self.heartbeat()
+            self._next_heartbeat = now + 1.0
+        if timeout_s > 0:
+            select.select(self.radio.filenos(), [], [], timeout_s)
+        out = []
+        for _link, msg in self.radio.receive():
+            out.append(msg)
+            if self.on_message is not None:
+                self.on_message(msg)
+            for predicate, box in self._waiters:
+                if not box and predicate(msg):
+                    box.append(msg)
+        return out
+
+    def wait(
+        self, predicate: Callable[[mavlink2.MAVLink_message], bool], timeout_s: float,
+        resend: Callable[[], None] | None = None, resend_s: float = 0.5,
+    ) -> mavlink2.MAVLink_message:
+        """The first message received that satisfies ``predicate``.
+
+        Parameters
+        ----------
+        resend : callable, optional
+            Called at once and again every ``resend_s`` until the answer comes.
+
+        Raises
+        ------
+        NoAnswer
+            When nothing matching arrived within ``timeout_s``.
+        """
+        box: list = []
+        self._waiters.append((predicate, box))
+        try:
+            deadline = time.monotonic() + timeout_s
+            next_send = 0.0
+            while not box:
+                now = time.monotonic()
+                if now >= deadline:
+                    raise NoAnswer("no answer from the vehicle")
+                if resend is not None and now >= next_send:
+                    resend()
+                    next_send = now + resend_s
+                wait_s = min(0.05, deadline - now)
+                if resend is not None:
+                    wait_s = min(wait_s, max(0.0, next_send - now))
+                self.poll(max(wait_s, 0.001))
+            return box[0]
+        finally:
+            self._waiters.remove((predicate, box))
+
+    def wait_type(self, kind: str, timeout_s: float = 5.0) -> mavlink2.MAVLink_message:
+        """The first message of a type (from the vehicle)."""
+        return self.wait(lambda m: m.get_type() == kind and _from_vehicle(m), timeout_s)
+
+    def wait_heartbeat(self, timeout_s: float = 10.0) -> mavlink2.MAVLink_message:
+        """The vehicle's HEARTBEAT (sends ours meanwhile so a ``udpin`` vehicle hears us)."""
+        return self.wait(lambda m: m.get_type() == "HEARTBEAT" and _from_vehicle(m), timeout_s,
+                         resend=self.heartbeat, resend_s=0.5)
+
+    # --- parameters ---------------------------------------------------------------------
+    def param_set(self, name: str, value: float, kind: int = REAL32,
+                  timeout_s: float = 3.0) -> float:
+        """Set a parameter; the value the vehicle echoes (the old one if refused)."""
+        field = encode_value(kind, value)
+
+        def resend() -> None:
+            self.send(self.mav.param_set_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
+                                                name.encode(), field, kind))
+
+        msg = self.wait(lambda m: _is_param(m, name), timeout_s, resend=resend, resend_s=1.0)
+        return decode_value(msg.param_type, msg.param_value)
+
+    def param_set_nowait(self, name: str, value: float, kind: int = REAL32) -> None:
+        """Send a PARAM_SET without waiting for its echo."""
+        self.send(self.mav.param_set_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
+                                            name.encode(), encode_value(kind, value), kind))
+
+    def param_get(self, name: str, timeout_s: float = 3.0) -> tuple[float, int]:
+        """(value, MAV_PARAM_TYPE) of one parameter, read by name."""
+        def resend() -> None:
+            self.send(self.mav.param_request_read_encode(
+                VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID, name.encode(), -1))
+
+        msg = self.wait(lambda m: _is_param(m, name), timeout_s, resend=resend, resend_s=1.0)
+        return decode_value(msg.param_type, msg.param_value), int(msg.param_type)
+
+    def param_list(self, timeout_s: float = 10.0) -> dict[str, tuple[float, int, int]]:
+        """Every parameter: name -> (value, type, index)."""
+        got: dict[str, tuple[float, int, int]] = {}
+        count = [-1]
+
+        def collect(m: mavlink2.MAVLink_message) -> bool:
+            if m.get_type() != "PARAM_VALUE" or not _from_vehicle(m):
+                return False
+            name = m.param_id if isinstance(m.param_id, str) else m.param_id.decode()
+            got[name] = (decode_value(m.param_type, m.param_value), int(m.param_type),
+                         int(m.param_index))
+            count[0] = int(m.param_count)
+            return len(got) >= count[0]
+
+        self.send(self.mav.param_request_list_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID))
+        self.wait(collect, timeout_s)
+        return got
+
+    # --- commands -----------------------------------------------------------------------
+    def command(self, command: int, *params: float, timeout_s: float = 5.0) -> int:
+        """Send a COMMAND_LONG (retried) and return the MAV_RESULT of its COMMAND_ACK."""
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        confirmation = [0]
+
+        def resend() -> None:
+            self.send(self.mav.command_long_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
+                                                   command, confirmation[0], *p))
+            confirmation[0] = min(255, confirmation[0] + 1)
+
+        msg = self.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == command,
+                        timeout_s, resend=resend, resend_s=1.5)
+        return int(msg.result)
+
+    def command_nowait(self, command: int, *params: float) -> None:
+        """Send a COMMAND_LONG once, without waiting for the ack."""
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        self.send(self.mav.command_long_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
+                                               command, 0, *p))
+
+    def request_message(self, msg_id: int, kind: str,
+                        timeout_s: float = 5.0) -> mavlink2.MAVLink_message:
+        """MAV_CMD_REQUEST_MESSAGE (retried) and the message it brings."""
+        def resend() -> None:
+            self.command_nowait(M.MAV_CMD_REQUEST_MESSAGE, msg_id)
+
+        return self.wait(lambda m: m.get_type() == kind and _from_vehicle(m), timeout_s,
+                         resend=resend, resend_s=1.5)
+
+    def set_message_rate(self, msg_id: int, rate_hz: float, timeout_s: float = 5.0) -> int:
+        """MAV_CMD_SET_MESSAGE_INTERVAL at a rate (0: off); the MAV_RESULT."""
+        interval = -1 if rate_hz <= 0 else round(1e6 / rate_hz)
+        return self.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval,
+                            timeout_s=timeout_s)
+
+    def manual_control(self, lateral: float, longitudinal: float, pedals: float) -> None:
+        """MANUAL_CONTROL from normalized stick positions (aft stick and right + positive)."""
+        def scaled(v: float) -> int:
+            v = 0.0 if not math.isfinite(v) else max(-1.0, min(1.0, v))
+            return int(round(1000 * v))
+
+        self.send(self.mav.manual_control_encode(
+            VEHICLE_SYSTEM_ID, -scaled(longitudinal), scaled(lateral), 0, scaled(pedals), 0))
+
+    def close(self) -> None:
+        """Close the link (and the tlog)."""
+        self.radio.close()
+
+
+def _from_vehicle(msg: mavlink2.MAVLink_message) -> bool:
+    return msg.get_srcSystem() == VEHICLE_SYSTEM_ID
+
+
+def _is_param(msg: mavlink2.MAVLink_message, name: str) -> bool:
+    if msg.get_type() != "PARAM_VALUE" or not _from_vehicle(msg):
+        return False
+    pid = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+    return pid == name
+
+
+__all__ = ["GroundStation", "NoAnswer", "ServeProcess", "INT32", "REAL32"]
+
+
+class ServeProcess:
+    """A ``harness serve`` subprocess on loopback, for scripts and tests.
+
+    Parameters
+    ----------
+    args : list of str
+        Extra ``harness serve`` arguments (a card, ``--speed``, ...). The process listens on
+        a free loopback port (``--listen udpin:127.0.0.1:0``) and, unless ``args`` has an
+        ``--out``, sends nowhere else (``--out none``).
+    startup_s : float
+        Longest wait for the process to print its listening address.
+
+    Use as a context manager; on exit the process gets SIGINT and is waited for.
+    """
+
+    def __init__(self, args: list[str] | None = None, startup_s: float = 60.0) -> None:
+        import subprocess
+        import sys
+
+        extra = list(args or [])
+        if "--out" not in extra:
+            extra += ["--out", "none"]
+        cmd = [sys.executable, "-m", "harness", "serve", "--listen", "udpin:127.0.0.1:0", *extra]
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True)
+        self.lines: list[str] = []
+        self.port = self._read_port(startup_s)
+        self.url = f"udpout:127.0.0.1:{self.port}"
+        self.returncode: int | None = None
+        self.stderr = ""
+
+    def _read_port(self, startup_s: float) -> int:
+        import queue
+        import threading
+
+        lines: queue.Queue[str | None] = queue.Queue()
+        assert self.proc.stdout is not None
+        stdout = self.proc.stdout
+
+        def reader() -> None:
+            for line in stdout:
+                lines.put(line.rstrip("\n"))
+            lines.put(None)
+
+        threading.Thread(target=reader, daemon=True).start()
+        self._stdout_lines = lines
+        deadline = time.monotonic() + startup_s
+        while time.monotonic() < deadline:
+            try:
+                line = lines.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            if line is None:
+                break
+            self.lines.append(line)
+            if line.startswith("listening on udpin:"):
+                return int(line.strip().rsplit(":", 1)[1])
+        self.stop()
+        raise RuntimeError(f"harness serve did not start: {self.lines} {self.stderr}")
+
+    def alive(self) -> bool:
+        """Whether the process still runs."""
+        return self.proc.poll() is None
+
+    def stop(self, timeout_s: float = 30.0, signum: int | None = None) -> int:
+        """Signal (SIGINT by default), wait, and return the exit code (output kept)."""
+        import queue
+        import signal
+
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT if signum is None else signum)
+        try:
+            self.proc.wait(timeout=timeout_s)
+        finally:
+            if self.proc.poll() is None:
+                self.proc.kill()
+                self.proc.wait()
+        assert self.proc.stderr is not None
+        self.stderr = self.proc.stderr.read()
+        lines = getattr(self, "_stdout_lines", None)
+        while lines is not None:
+            try:
+                line = lines.get(timeout=2.0)
+            except queue.Empty:
+                break
+            if line is None:
+                break
+            self.lines.append(line)
+        self.returncode = self.proc.returncode
+        return self.returncode
+
+    def __enter__(self) -> ServeProcess:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.proc.poll() is None:
+            try:
+                self.stop()
+            except Exception:
+                self.proc.kill()
+                self.proc.wait()

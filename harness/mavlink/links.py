@@ -1,0 +1,413 @@
+"""MAVLink 2 links over UDP: endpoints, per-link parsing, signing and the ``.tlog``.
+
+A link is one UDP socket with its own MAVLink parser. Two kinds, named as pymavlink and
+MAVProxy name them:
+
+``udpout:HOST:PORT``
+    send to HOST:PORT (where a ground station listens); replies come back to our port.
+``udpin:HOST:PORT``
+    listen on HOST:PORT; send to every peer heard from (at most :data:`MAX_PEERS`,
+    most recent first).
+
+Every datagram is parsed on its own: a truncated packet never swallows the start of the
+next datagram. Bytes that do not decode (bad prefix, bad CRC, truncated, unknown message
+id, bad signature) are dropped and counted in :class:`LinkStats`; nothing raises.
+
+Signing (MAVLink 2 message signing): :func:`load_signing_key` reads a key file, which holds
+either the 32 raw key bytes, the key as 64 hex digits, or a passphrase whose SHA-256 is the
+key (MAVProxy's ``signing setup PASSPHRASE`` convention).
+
+The ``.tlog`` (:class:`Tlog`) is the format of MAVProxy and ``mavlogdump.py``: for each
+message an 8-byte big-endian timestamp in microseconds since the Unix epoch, then the
+packet bytes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import ipaddress
+import socket
+import struct
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+#: Most peers a ``udpin`` link answers at once.
+MAX_PEERS = 8
+#: Largest UDP datagram read.
+_DATAGRAM_BYTES = 65535
+#: Seconds from the Unix epoch to the MAVLink signing epoch (2015-01-01 00:00:00 UTC).
+_SIGNING_EPOCH_S = 1420070400
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A parsed link address.
+
+    Parameters
+    ----------
+    mode : str
+        ``"udpin"`` (listen) or ``"udpout"`` (send to).
+    host : str
+        IP address (names resolved by the OS).
+    port : int
+        UDP port.
+    """
+
+    mode: str
+    host: str
+    port: int
+
+    def __str__(self) -> str:
+        return f"{self.mode}:{self.host}:{self.port}"
+
+
+def parse_endpoint(url: str) -> Endpoint:
+    """Parse ``udpin:HOST:PORT`` or ``udpout:HOST:PORT``.
+
+    Raises
+    ------
+    ValueError
+        With a one-line reason when the address is malformed.
+    """
+    parts = url.strip().split(":")
+    if len(parts) != 3 or parts[0] not in ("udpin", "udpout"):
+        raise ValueError(f"bad link {url!r}: expected udpin:HOST:PORT or udpout:HOST:PORT")
+    mode, host, port_text = parts
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise ValueError(f"bad link {url!r}: port {port_text!r} is not a number") from None
+    if not 0 <= port <= 65535 or (mode == "udpout" and port == 0):
+        raise ValueError(f"bad link {url!r}: port {port} out of range")
+    if not host:
+        raise ValueError(f"bad link {url!r}: empty host")
+    return Endpoint(mode, host, port)
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` is a loopback address (``localhost`` counts)."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass
+class LinkStats:
+    """Counters of one link (or the sum of several)."""
+
+    received: int = 0      #: well-formed messages accepted
+    dropped: int = 0       #: bytes runs or packets that did not decode (garbage, CRC, ...)
+    refused: int = 0       #: well-formed packets refused by the signing policy
+    datagrams: int = 0     #: UDP datagrams read
+    sent: int = 0          #: packets sent
+    send_errors: int = 0   #: sends the OS refused
+    reasons: dict[str, int] = field(default_factory=dict)
+
+    def count_drop(self, reason: str) -> None:
+        """Count one dropped packet under a short reason."""
+        self.dropped += 1
+        key = reason.split(" ", 3)[:3]
+        text = " ".join(key)
+        self.reasons[text] = self.reasons.get(text, 0) + 1
+
+
+def load_signing_key(path: str | Path) -> bytes:
+    """Read a 32-byte MAVLink signing key from a file.
+
+    The file holds 32 raw bytes, or 64 hex digits, or a passphrase (its SHA-256 is the key).
+
+    Raises
+    ------
+    ValueError
+        If the file is empty.
+    OSError
+        If it cannot be read.
+    """
+    data = Path(path).read_bytes()
+    if len(data) == 32:
+        return data
+    text = data.decode("utf-8", errors="replace").strip()
+    if not text:
+        raise ValueError(f"signing key file {path} is empty")
+    if len(text) == 64:
+        try:
+            return bytes.fromhex(text)
+        except ValueError:
+            pass
+    return hashlib.sha256(text.encode("utf-8")).digest()
+
+
+def signing_timestamp_now() -> int:
+    """Current MAVLink signing timestamp (10 microsecond units since 2015-01-01)."""
+    return int((time.time() - _SIGNING_EPOCH_S) * 100_000)
+
+
+def new_parser(
+    key: bytes | None = None, allow_unsigned: Callable[[int], bool] | None = None
+) -> mavlink2.MAVLink:
+    """A robust MAVLink 2 parser, verifying signatures when ``key`` is given.
+
+    Parameters
+    ----------
+    key : bytes, optional
+        Signing key; with it, signed packets are checked and unsigned or wrongly signed
+        packets are refused unless ``allow_unsigned(msg_id)`` says otherwise.
+    allow_unsigned : callable, optional
+        Message ids accepted without a valid signature (e.g. heartbeats, reads).
+    """
+    parser = mavlink2.MAVLink(None, 0, 0)
+    parser.robust_parsing = True
+    if key is not None:
+        parser.signing.secret_key = key
+        parser.signing.timestamp = signing_timestamp_now()
+        if allow_unsigned is not None:
+            parser.signing.allow_unsigned_callback = lambda _mav, msg_id: allow_unsigned(msg_id)
+        else:
+            parser.signing.allow_unsigned_callback = lambda _mav, _msg_id: False
+    return parser
+
+
+def _reset_parser(parser: mavlink2.MAVLink) -> bool:
+    """Forget partial bytes left in a parser; return True if there were some."""
+    leftover = parser.buf_len() > 0
+    parser.buf = bytearray()
+    parser.buf_index = 0
+    parser.expected_length = mavlink2.HEADER_LEN_V1 + 2
+    return leftover
+
+
+class UdpLink:
+    """One UDP endpoint with its own parser.
+
+    Parameters
+    ----------
+    endpoint : Endpoint
+        Where to listen or send.
+    parser : MAVLink
+        This link's parser (see :func:`new_parser`).
+    """
+
+    def __init__(self, endpoint: Endpoint, parser: mavlink2.MAVLink) -> None:
+        self.endpoint = endpoint
+        self.parser = parser
+        self.stats = LinkStats()
+        self.peers: list[tuple[str, int]] = []
+        self.new_peer = False  #: set when a udpin link hears a new peer (cleared by users)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 21)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 21)
+        try:
+            if endpoint.mode == "udpin":
+                self.sock.bind((endpoint.host, endpoint.port))
+            else:
+                local = "127.0.0.1" if is_loopback(endpoint.host) else ""
+                self.sock.bind((local, 0))
+                target = socket.gethostbyname(endpoint.host)
+                self.peers = [(target, endpoint.port)]
+        except OSError:
+            self.sock.close()
+            raise
+        self.sock.setblocking(False)
+
+    @property
+    def local_port(self) -> int:
+        """The local UDP port (useful with ``udpin:127.0.0.1:0``)."""
+        return int(self.sock.getsockname()[1])
+
+    def fileno(self) -> int:
+        """Socket descriptor, for ``select``."""
+        return self.sock.fileno()
+
+    def receive(self) -> list[mavlink2.MAVLink_message]:
+        """Read every pending datagram; return the well-formed, accepted messages."""
+        out: list[mavlink2.MAVLink_message] = []
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(_DATAGRAM_BYTES)
+            except (BlockingIOError, InterruptedError):
+                return out
+            except OSError:
+                # e.g. ICMP port unreachable reported on a udpout socket: not data
+                return out
+            self.stats.datagrams += 1
+            self._note_peer(addr)
+            out.extend(self._parse(data))
+
+    def _note_peer(self, addr: tuple[str, int]) -> None:
+        if self.endpoint.mode != "udpin":
+            return
+        if addr in self.peers:
+            if self.peers[0] != addr:
+                self.peers.remove(addr)
+                self.peers.insert(0, addr)
+            return
+        self.peers.insert(0, addr)
+        del self.peers[MAX_PEERS:]
+        self.new_peer = True
+
+    def _parse(self, data: bytes) -> list[mavlink2.MAVLink_message]:
+        out: list[mavlink2.MAVLink_message] = []
+        msgs = self.parser.parse_buffer(data) or []
+        for msg in msgs:
+            if isinstance(msg, mavlink2.MAVLink_bad_data):
+                reason = str(getattr(msg, "reason", "bad data"))
+                if reason == "Invalid signature":
+                    self.stats.refused += 1
+                else:
+                    self.stats.count_drop(reason)
+            elif isinstance(msg, mavlink2.MAVLink_unknown):
+                self.stats.count_drop("unknown message id")
+            else:
+                self.stats.received += 1
+                out.append(msg)
+        if _reset_parser(self.parser):
+            self.stats.count_drop("truncated packet")
+        return out
+
+    def send(self, packet: bytes) -> None:
+        """Send one packet to every peer; OS errors are counted, never raised."""
+        for peer in self.peers:
+            try:
+                self.sock.sendto(packet, peer)
+                self.stats.sent += 1
+            except OSError:
+                self.stats.send_errors += 1
+
+    def close(self) -> None:
+        """Close the socket."""
+        self.sock.close()
+
+
+class Tlog:
+    """A ``.tlog`` file: timestamped packets, readable by ``mavlogdump.py``.
+
+    Parameters
+    ----------
+    path : path-like
+        File to create (parent folders are made).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: BinaryIO | None = self.path.open("wb")
+        self.count = 0
+
+    def write(self, packet: bytes, when_s: float | None = None) -> None:
+        """Append one packet stamped with ``when_s`` (Unix seconds, default now)."""
+        if self._file is None:
+            return
+        stamp_us = int((time.time() if when_s is None else when_s) * 1e6)
+        self._file.write(struct.pack(">Q", stamp_us) + bytes(packet))
+        self.count += 1
+
+    def flush(self) -> None:
+        """Flush buffered packets to disk."""
+        if self._file is not None:
+            self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close (idempotent)."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+class _Fanout:
+    """File-like sink pymavlink writes packed messages to: every link plus the tlog."""
+
+    def __init__(self, links: list[UdpLink], tlog: Tlog | None) -> None:
+        self.links = links
+        self.tlog = tlog
+
+    def write(self, packet: bytes) -> None:
+        for link in self.links:
+            link.send(packet)
+        if self.tlog is not None:
+            self.tlog.write(packet)
+
+
+class Radio:
+    """All links of one MAVLink node: a single sender (one sequence), many receivers.
+
+    Parameters
+    ----------
+    endpoints : list of Endpoint
+        Links to open.
+    system_id, component_id : int
+        Our MAVLink identity.
+    key : bytes, optional
+        Signing key: sign everything sent, check everything received.
+    allow_unsigned : callable, optional
+        Message ids accepted unsigned when ``key`` is set.
+    tlog : Tlog, optional
+        Where every sent and every accepted received packet is logged.
+    """
+
+    def __init__(
+        self,
+        endpoints: list[Endpoint],
+        *,
+        system_id: int,
+        component_id: int,
+        key: bytes | None = None,
+        allow_unsigned: Callable[[int], bool] | None = None,
+        tlog: Tlog | None = None,
+    ) -> None:
+        self.links: list[UdpLink] = []
+        self.tlog = tlog
+        try:
+            for ep in endpoints:
+                self.links.append(UdpLink(ep, new_parser(key, allow_unsigned)))
+        except OSError:
+            self.close()
+            raise
+        self.mav = mavlink2.MAVLink(_Fanout(self.links, tlog), system_id, component_id)
+        if key is not None:
+            self.mav.signing.secret_key = key
+            self.mav.signing.sign_outgoing = True
+            self.mav.signing.timestamp = signing_timestamp_now()
+
+    def receive(self) -> list[tuple[UdpLink, mavlink2.MAVLink_message]]:
+        """Every accepted message pending on any link, with the link it came from."""
+        out: list[tuple[UdpLink, mavlink2.MAVLink_message]] = []
+        for link in self.links:
+            for msg in link.receive():
+                if self.tlog is not None:
+                    self.tlog.write(msg.get_msgbuf())
+                out.append((link, msg))
+        return out
+
+    def stats(self) -> LinkStats:
+        """Sum of every link's counters."""
+        total = LinkStats()
+        for link in self.links:
+            s = link.stats
+            total.received += s.received
+            total.dropped += s.dropped
+            total.refused += s.refused
+            total.datagrams += s.datagrams
+            total.sent += s.sent
+            total.send_errors += s.send_errors
+            for k, v in s.reasons.items():
+                total.reasons[k] = total.reasons.get(k, 0) + v
+        return total
+
+    def filenos(self) -> list[int]:
+        """Socket descriptors, for ``select``."""
+        return [link.fileno() for link in self.links]
+
+    def close(self) -> None:
+        """Close every link and the tlog."""
+        for link in self.links:
+            link.close()
+        if self.tlog is not None:
+            self.tlog.close()

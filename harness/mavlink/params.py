@@ -1,0 +1,484 @@
+"""Parameters of the live aircraft and the MAVLink parameter protocol.
+
+Every parameter is MAV_PARAM_TYPE_REAL32 or MAV_PARAM_TYPE_INT32, named in at most 16
+characters. INT32 values travel bytewise (the int's four bytes in the float field, as the
+MAVLink spec and MAVSDK expect; AUTOPILOT_VERSION advertises
+MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE). A PARAM_SET typed REAL32 for an INT32
+parameter (MAVProxy's habit) is read as a plain number and must be integral.
+
+A PARAM_SET is answered by PARAM_VALUE with the value now in force: the new one, or the old
+one when the value is refused (outside its range, not a number, not integral, a lock angle
+outside the surface's limits, an invalid controller setting), and then a STATUSTEXT says why.
+An accepted value is written into the tree (or the controller is reconfigured) before the next
+control frame, so it takes effect in that frame.
+
+Parameters (``n`` = servo instance 1..8 as in DESIGN.md, ``x`` = gyro P, Q or R):
+
+==================  =====  =========================================================
+name                type   meaning (unit, range)
+==================  =====  =========================================================
+SIM_FAIL_SRVn       INT32  surface fault mode: 0 none, 1 lock at SIM_LOCK_SRVn (absolute),
+                           2 lock at trim + SIM_LOCK_SRVn, 3 stuck (holds its position),
+                           4 float, 5 hardover to upper limit, 6 hardover to lower limit
+SIM_LOCK_SRVn       REAL32 lock angle, deg, -60..60 (and the lock within position limits)
+SIM_LOE_SRVn        REAL32 loss of effectiveness, fraction lost, 0 (nominal) .. 1 (none)
+SIM_GYR_FAIL_x      INT32  rate gyro failure: 0 none, 1 off (reads zero), 2 stuck
+SIM_GYR_BIAS_x      REAL32 rate gyro bias, deg/s, -50..50
+SIM_GYR_NOISE_x     REAL32 rate gyro noise standard deviation, deg/s, 0..20
+SIM_DIST_ROLL       REAL32 disturbance moment about the body roll axis, lbf*ft, +-1e6
+SIM_DIST_PITCH      REAL32 ... pitch axis
+SIM_DIST_YAW        REAL32 ... yaw axis
+CTL_MODE            INT32  controller mode: 0 di, 1 di+rbf, 2 di+sorbfn
+CTL_KP_ROLL ...     REAL32 PI proportional gain per axis (_ROLL, _PITCH, _YAW), 1/s
+CTL_KI_ROLL ...     REAL32 PI integral gain per axis, 1/s^2
+CTL_ILIM_ROLL ...   REAL32 integral clamp per axis, rad
+CTL_ROLL_TAU_S      REAL32 roll reference time constant, s
+CTL_PITCH_WN/ZETA   REAL32 pitch reference natural frequency (rad/s) and damping
+CTL_YAW_WN/ZETA     REAL32 yaw reference natural frequency (rad/s) and damping
+RBF_SIGMA           REAL32 SORBFN Gaussian width, rad/s
+RBF_GAMMA           REAL32 SORBFN learning-rate denominator
+RBF_ADD_STEPS       INT32  Na, steps before a node is added
+RBF_PRUNE_STEPS     INT32  Nd, steps before a node is pruned
+RBF_PRUNE_FLOOR     REAL32 activation counting as "about zero" for pruning
+RBF_ERR_BOUND       REAL32 adaptation dead zone epsilon, rad/s
+RBF_MAX_NODES       INT32  node cap per axis, 1..500
+RBF_INIT_WGAIN      REAL32 new-node weight gain, 1/s
+FIX_RANGE_P/Q/R     REAL32 fixed-grid half range per input, rad/s
+FIX_GRID_P/Q/R      INT32  fixed-grid points per input, 1..10
+FIX_SIGMA           REAL32 fixed-grid Gaussian width, rad/s
+FIX_GAMMA           REAL32 fixed-grid learning-rate denominator
+ALLOC_EFFORT        REAL32 allocation effort weight lambda
+ALLOC_W_SRV1..6     REAL32 per-surface effort weights (servo numbering)
+ALLOC_QPSOLVERS     INT32  route the QP through qpsolvers (0/1)
+                           (these follow ``adaptive.ControllerConfig``; a field added
+                           there appears as ``CTL_<NAME>``, :func:`controller_param_names`).
+                           Ranges: > 0 where the default is > 0 (>= 0 where it is 0),
+                           at most 1e6, and the controller's own validation.
+CARD_ALT_FT         REAL32 initial altitude for the next load of card 0, ft, 1000..60000
+CARD_MACH           REAL32 initial Mach number for the next load of card 0, 0.2..2.5
+CARD_HDG_DEG        REAL32 initial heading for the next load of card 0, deg, 0..360
+MAN_TIMEOUT_S       REAL32 sticks return to neutral this long after the last
+                           MANUAL_CONTROL, s of wall-clock time, 0.05..10 (default 0.5)
+==================  =====  =========================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import struct
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.properties import AXES, GYROS, SURFACES
+
+if TYPE_CHECKING:
+    from .vehicle import Vehicle
+
+REAL32 = mavlink2.MAV_PARAM_TYPE_REAL32
+INT32 = mavlink2.MAV_PARAM_TYPE_INT32
+_INT_TYPES = {
+    mavlink2.MAV_PARAM_TYPE_UINT8, mavlink2.MAV_PARAM_TYPE_INT8,
+    mavlink2.MAV_PARAM_TYPE_UINT16, mavlink2.MAV_PARAM_TYPE_INT16,
+    mavlink2.MAV_PARAM_TYPE_UINT32, mavlink2.MAV_PARAM_TYPE_INT32,
+}
+MAX_NAME = 16
+
+#: Controller modes by CTL_MODE value.
+CONTROLLER_MODES: tuple[str, ...] = ("di", "di+rbf", "di+sorbfn")
+
+
+class Refused(ValueError):
+    """A parameter value that cannot be set; the message says why."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter.
+
+    Parameters
+    ----------
+    name : str
+        At most 16 characters.
+    kind : int
+        ``REAL32`` or ``INT32``.
+    lo, hi : float
+        Accepted range (inclusive).
+    description : str
+        Meaning and unit.
+    get : callable
+        Current value.
+    apply : callable
+        Set a value already range-checked; raises :class:`Refused` with a reason.
+    """
+
+    name: str
+    kind: int
+    lo: float
+    hi: float
+    description: str
+    get: Callable[[], float]
+    apply: Callable[[float], None]
+
+    def check(self, value: float) -> float:
+        """The value to apply, or :class:`Refused`."""
+        if not math.isfinite(value):
+            raise Refused(f"{self.name}: {value} is not a number")
+        if self.kind == INT32:
+            if value != round(value):
+                raise Refused(f"{self.name}: {value:g} is not an integer")
+            value = float(round(value))
+        if not self.lo <= value <= self.hi:
+            raise Refused(f"{self.name}: {value:g} outside {self.lo:g}..{self.hi:g}")
+        return value
+
+
+def encode_value(kind: int, value: float) -> float:
+    """Float field of PARAM_VALUE: REAL32 as is, INT32 bytewise."""
+    if kind == INT32:
+        return struct.unpack("<f", struct.pack("<i", int(round(value))))[0]
+    return float(value)
+
+
+def decode_value(sent_kind: int, field: float) -> float:
+    """Number carried by a PARAM_SET float field typed ``sent_kind``."""
+    if sent_kind in _INT_TYPES:
+        raw = struct.pack("<f", field)
+        if sent_kind in (mavlink2.MAV_PARAM_TYPE_UINT8, mavlink2.MAV_PARAM_TYPE_INT8):
+            fmt = "<B" if sent_kind == mavlink2.MAV_PARAM_TYPE_UINT8 else "<b"
+            return float(struct.unpack(fmt, raw[:1])[0])
+        if sent_kind in (mavlink2.MAV_PARAM_TYPE_UINT16, mavlink2.MAV_PARAM_TYPE_INT16):
+            fmt = "<H" if sent_kind == mavlink2.MAV_PARAM_TYPE_UINT16 else "<h"
+            return float(struct.unpack(fmt, raw[:2])[0])
+        fmt = "<I" if sent_kind == mavlink2.MAV_PARAM_TYPE_UINT32 else "<i"
+        return float(struct.unpack(fmt, raw)[0])
+    return float(field)
+
+
+# --- controller configuration ----------------------------------------------------------
+#: Parameter stems of the ``adaptive.ControllerConfig`` fields. A per-axis field gets
+#: ``_ROLL``/``_PITCH``/``_YAW`` appended, a per-input field (p, q, r) ``_P``/``_Q``/``_R``,
+#: a per-surface field ``_SRV1`` .. ``_SRV6`` (servo numbering). A field not listed here gets
+#: ``CTL_`` and its abbreviated upper-case name.
+CONTROLLER_STEMS: dict[str, str] = {
+    "kp_1ps": "CTL_KP",
+    "ki_1ps2": "CTL_KI",
+    "integral_limit_rad": "CTL_ILIM",
+    "roll_tau_s": "CTL_ROLL_TAU_S",
+    "pitch_wn_radps": "CTL_PITCH_WN",
+    "pitch_zeta": "CTL_PITCH_ZETA",
+    "yaw_wn_radps": "CTL_YAW_WN",
+    "yaw_zeta": "CTL_YAW_ZETA",
+    "sigma_radps": "RBF_SIGMA",
+    "gamma": "RBF_GAMMA",
+    "add_steps": "RBF_ADD_STEPS",
+    "prune_steps": "RBF_PRUNE_STEPS",
+    "prune_floor": "RBF_PRUNE_FLOOR",
+    "error_bound_radps": "RBF_ERR_BOUND",
+    "max_nodes": "RBF_MAX_NODES",
+    "init_weight_gain_1ps": "RBF_INIT_WGAIN",
+    "fixed_half_range_radps": "FIX_RANGE",
+    "fixed_grid_shape": "FIX_GRID",
+    "fixed_sigma_radps": "FIX_SIGMA",
+    "fixed_gamma": "FIX_GAMMA",
+    "effort_gain": "ALLOC_EFFORT",
+    "effort_weights": "ALLOC_W",
+    "qp_via_qpsolvers": "ALLOC_QPSOLVERS",
+}
+#: Fields whose three values are per input (p, q, r) rather than per axis.
+_PER_INPUT = frozenset({"fixed_half_range_radps", "fixed_grid_shape"})
+#: Upper limits of integer fields that size memory (nodes per network, grid points).
+_INT_LIMITS = {"max_nodes": 500, "fixed_grid_shape": 10}
+_FLOAT_MAX = 1e6
+_INT_MAX = 1_000_000
+
+
+def _abbreviate(field_name: str, width: int) -> str:
+    """Upper-case field name fitting ``width``: words cut to 4, then 3, 2, 1 letters."""
+    words = [w for w in field_name.upper().split("_") if w]
+    name = "_".join(words)
+    for cut in (4, 3, 2, 1):
+        if len(name) <= width:
+            return name
+        words = [w[:cut] for w in words]
+        name = "_".join(words)
+    return name[:width]
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, bool | int | float)
+
+
+def controller_param_names(config: Any) -> dict[str, tuple[str, int | None]]:
+    """Parameter name -> (config field, element index or None) for every numeric field.
+
+    Fields ``mode`` (``CTL_MODE``), ``dt_s`` (the card's frame rate), strings and mappings
+    are left out.
+    """
+    names: dict[str, tuple[str, int | None]] = {}
+    for f in dataclasses.fields(config):
+        if f.name in ("mode", "dt_s"):
+            continue
+        value = getattr(config, f.name)
+        stem = CONTROLLER_STEMS.get(f.name, "CTL_" + _abbreviate(f.name, MAX_NAME - 4))
+        if _is_number(value):
+            names[stem[:MAX_NAME]] = (f.name, None)
+        elif isinstance(value, tuple) and value and all(_is_number(x) for x in value):
+            if len(value) == 3 and f.name in _PER_INPUT:
+                suffixes = ["P", "Q", "R"]
+            elif len(value) == 3:
+                suffixes = ["ROLL", "PITCH", "YAW"]
+            else:
+                suffixes = [f"SRV{i + 1}" for i in range(len(value))]
+            width = MAX_NAME - 1 - max(len(x) for x in suffixes)
+            for i, suffix in enumerate(suffixes):
+                names[f"{stem[:width]}_{suffix}"] = (f.name, i)
+    return names
+
+
+def _config_value(config: Any, field_name: str, index: int | None) -> float:
+    value = getattr(config, field_name)
+    if index is not None:
+        value = value[index]
+    return float(value)
+
+
+def _replaced_config(config: Any, field_name: str, index: int | None, value: float) -> Any:
+    old = getattr(config, field_name)
+    if index is not None:
+        items = list(old)
+        items[index] = type(old[index])(value)
+        new: Any = tuple(items)
+    elif isinstance(old, bool):
+        new = bool(value)
+    elif isinstance(old, int):
+        new = int(value)
+    else:
+        new = float(value)
+    try:
+        return dataclasses.replace(config, **{field_name: new})
+    except (ValueError, TypeError) as exc:
+        raise Refused(f"{field_name}: {exc}") from None
+
+
+# --- the table -------------------------------------------------------------------------
+class ParamTable:
+    """Every parameter of the vehicle, in a fixed order (the MAVLink index).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The aircraft the parameters act on.
+    settings : dict
+        Bridge settings held here (``MAN_TIMEOUT_S``, ``CARD_*``), mutated by sets.
+    """
+
+    def __init__(self, vehicle: Vehicle, settings: dict[str, float]) -> None:
+        self.vehicle = vehicle
+        self.settings = settings
+        self.params: list[Param] = []
+        self._build()
+        self.index = {p.name: i for i, p in enumerate(self.params)}
+        too_long = [p.name for p in self.params if len(p.name) > MAX_NAME]
+        if too_long or len(self.index) != len(self.params):
+            raise RuntimeError(f"bad parameter names: {too_long or 'duplicates'}")
+
+    def __len__(self) -> int:
+        return len(self.params)
+
+    def get(self, name: str) -> Param | None:
+        """Parameter by name (None if unknown)."""
+        i = self.index.get(name)
+        return None if i is None else self.params[i]
+
+    def set(self, name: str, value: float) -> float:
+        """Set a parameter; return the value in force. Raises :class:`Refused`."""
+        param = self.get(name)
+        if param is None:
+            raise Refused(f"no parameter {name}")
+        param.apply(param.check(value))
+        return param.get()
+
+    def _add(self, name: str, kind: int, lo: float, hi: float, description: str,
+             get: Callable[[], float], apply: Callable[[float], None]) -> None:
+        self.params.append(Param(name, kind, lo, hi, description, get, apply))
+
+    def _build(self) -> None:
+        v = self.vehicle
+        for n, surface in enumerate(SURFACES, start=1):
+            self._add(f"SIM_FAIL_SRV{n}", INT32, 0, 6, f"{surface} fault mode",
+                      lambda s=surface: float(v.surface_mode(s)),
+                      lambda x, s=surface: self._set_mode(s, int(x)))
+            self._add(f"SIM_LOCK_SRV{n}", REAL32, -60.0, 60.0, f"{surface} lock angle, deg",
+                      lambda s=surface: v.lock_deg(s),
+                      lambda x, s=surface: self._set_lock(s, x))
+            self._add(f"SIM_LOE_SRV{n}", REAL32, 0.0, 1.0,
+                      f"{surface} loss of effectiveness, fraction lost",
+                      lambda s=surface: v.loss_of_effectiveness(s),
+                      lambda x, s=surface: v.set_loss_of_effectiveness(s, x))
+        for gyro in GYROS:
+            g = gyro.upper()
+            self._add(f"SIM_GYR_FAIL_{g}", INT32, 0, 2, f"{gyro} gyro failure mode",
+                      lambda gy=gyro: float(v.gyro_mode(gy)),
+                      lambda x, gy=gyro: v.set_gyro_mode(gy, int(x)))
+            self._add(f"SIM_GYR_BIAS_{g}", REAL32, -50.0, 50.0, f"{gyro} gyro bias, deg/s",
+                      lambda gy=gyro: math.degrees(v.gyro_bias_radps(gy)),
+                      lambda x, gy=gyro: v.set_gyro_bias_radps(gy, math.radians(x)))
+            self._add(f"SIM_GYR_NOISE_{g}", REAL32, 0.0, 20.0,
+                      f"{gyro} gyro noise standard deviation, deg/s",
+                      lambda gy=gyro: math.degrees(v.gyro_noise_radps(gy)),
+                      lambda x, gy=gyro: v.set_gyro_noise_radps(gy, math.radians(x)))
+        for axis in AXES:
+            self._add(f"SIM_DIST_{axis.upper()}", REAL32, -1e6, 1e6,
+                      f"disturbance moment about the {axis} axis, lbf*ft",
+                      lambda a=axis: v.disturbance_lbsft(a),
+                      lambda x, a=axis: v.set_disturbance_lbsft(a, x))
+        self._build_controller()
+        s = self.settings
+        for name, lo, hi, text in (
+            ("CARD_ALT_FT", 1000.0, 60000.0, "initial altitude of the next load, ft"),
+            ("CARD_MACH", 0.2, 2.5, "initial Mach number of the next load"),
+            ("CARD_HDG_DEG", 0.0, 360.0, "initial heading of the next load, deg"),
+            ("MAN_TIMEOUT_S", 0.05, 10.0, "MANUAL_CONTROL timeout, s"),
+        ):
+            self._add(name, REAL32, lo, hi, text,
+                      lambda n=name: float(s[n]), lambda x, n=name: s.__setitem__(n, x))
+
+    def _set_mode(self, surface: str, mode: int) -> None:
+        reason = self.vehicle.check_lock(surface, mode, self.vehicle.lock_deg(surface))
+        if reason:
+            raise Refused(reason)
+        self.vehicle.set_surface_mode(surface, mode)
+
+    def _set_lock(self, surface: str, angle_deg: float) -> None:
+        mode = self.vehicle.surface_mode(surface)
+        reason = self.vehicle.check_lock(surface, mode, angle_deg)
+        if reason:
+            raise Refused(reason)
+        self.vehicle.set_lock_deg(surface, angle_deg)
+
+    def _build_controller(self) -> None:
+        v = self.vehicle
+        config = v.controller_config()
+        if config is None:
+            return
+        self._add("CTL_MODE", INT32, 0, len(CONTROLLER_MODES) - 1,
+                  "controller mode: 0 di, 1 di+rbf, 2 di+sorbfn",
+                  lambda: float(CONTROLLER_MODES.index(v.controller_config().mode)),
+                  lambda x: self._reconfigure("mode", None, CONTROLLER_MODES[int(x)]))
+        for name, (field_name, index) in controller_param_names(config).items():
+            default = _config_value(config, field_name, index)
+            old = getattr(config, field_name)
+            element = old if index is None else old[index]
+            is_int = isinstance(element, bool | int)
+            if isinstance(element, bool):
+                lo, hi = 0.0, 1.0
+            elif is_int:
+                lo = 1.0 if default > 0 else (0.0 if default == 0 else -_INT_MAX)
+                hi = float(_INT_LIMITS.get(field_name, _INT_MAX))
+            else:
+                lo = 1e-9 if default > 0 else (0.0 if default == 0 else -_FLOAT_MAX)
+                hi = _FLOAT_MAX
+            where = "" if index is None else f" [{index}]"
+            self._add(name, INT32 if is_int else REAL32, lo, hi,
+                      f"controller {field_name}{where}",
+                      lambda f=field_name, i=index: _config_value(v.controller_config(), f, i),
+                      lambda x, f=field_name, i=index: self._reconfigure(f, i, x))
+
+    def _reconfigure(self, field_name: str, index: int | None, value: Any) -> None:
+        config = self.vehicle.controller_config()
+        if field_name == "mode":
+            try:
+                new = dataclasses.replace(config, mode=value)
+            except (ValueError, TypeError) as exc:
+                raise Refused(f"mode: {exc}") from None
+        else:
+            new = _replaced_config(config, field_name, index, float(value))
+        try:
+            self.vehicle.reconfigure(new)
+        except (ValueError, TypeError) as exc:
+            raise Refused(f"{field_name}: {exc}") from None
+
+
+# --- protocol ----------------------------------------------------------------------------
+def _param_name(raw: Any) -> str:
+    if isinstance(raw, bytes):
+        raw = raw.decode("ascii", errors="replace")
+    return str(raw).split("\x00", 1)[0][:MAX_NAME]
+
+
+class ParamServer:
+    """The parameter protocol on top of a :class:`ParamTable`.
+
+    Parameters
+    ----------
+    table : ParamTable
+        The parameters.
+    send : callable
+        ``send(message)`` to every ground station.
+    warn : callable
+        ``warn(text)`` sends a STATUSTEXT warning.
+    per_pump : int
+        PARAM_VALUE messages sent per :meth:`pump` call while answering a list request.
+    """
+
+    def __init__(self, table: ParamTable, mav: mavlink2.MAVLink,
+                 send: Callable[[mavlink2.MAVLink_message], None],
+                 warn: Callable[[str], None], per_pump: int = 40) -> None:
+        self.table = table
+        self.mav = mav
+        self.send = send
+        self.warn = warn
+        self.per_pump = per_pump
+        self._queue: list[int] = []
+
+    def value_message(self, index: int) -> mavlink2.MAVLink_message:
+        """PARAM_VALUE of the parameter at ``index``."""
+        p = self.table.params[index]
+        value = p.get()
+        if not math.isfinite(value):
+            value = 0.0
+        return self.mav.param_value_encode(
+            p.name.encode("ascii"), encode_value(p.kind, value), p.kind, len(self.table), index
+        )
+
+    def handle(self, msg: mavlink2.MAVLink_message) -> bool:
+        """Handle a parameter message; False if ``msg`` is not one."""
+        kind = msg.get_type()
+        if kind == "PARAM_REQUEST_LIST":
+            self._queue = list(range(len(self.table)))
+        elif kind == "PARAM_REQUEST_READ":
+            index = int(msg.param_index)
+            if index < 0:
+                found = self.table.index.get(_param_name(msg.param_id))
+                if found is None:
+                    self.warn(f"no parameter {_param_name(msg.param_id)}")
+                    return True
+                index = found
+            if index >= len(self.table):
+                self.warn(f"no parameter at index {index}")
+                return True
+            self.send(self.value_message(index))
+        elif kind == "PARAM_SET":
+            name = _param_name(msg.param_id)
+            index = self.table.index.get(name)
+            if index is None:
+                self.warn(f"PARAM_SET refused: no parameter {name}")
+                return True
+            try:
+                self.table.set(name, decode_value(int(msg.param_type), float(msg.param_value)))
+            except Refused as exc:
+                self.warn(f"PARAM_SET refused: {exc}")
+            self.send(self.value_message(index))
+        else:
+            return False
+        return True
+
+    def pump(self) -> None:
+        """Send the next part of a pending parameter list."""
+        batch, self._queue = self._queue[: self.per_pump], self._queue[self.per_pump :]
+        for index in batch:
+            self.send(self.value_message(index))

@@ -1,0 +1,370 @@
+"""Telemetry: which messages the vehicle streams, at what rate, built from the tree.
+
+Every message is built from one :class:`~harness.mavlink.vehicle.Snapshot` of the property
+tree taken after a control frame. Streams are scheduled in *simulation* time, in whole
+microseconds, so a rate set by a ground station is exact in simulated seconds (at
+``--speed 1`` that is wall-clock time; at ``--speed X`` messages arrive X times as often).
+A rate faster than the control frame rate (100 Hz by default) is clamped to one message per
+frame. HEARTBEAT is the exception: 1 Hz of wall-clock time, as link monitors expect.
+
+Streams and their default rates (Hz); REQUEST_DATA_STREAM groups in brackets:
+
+=====================  =======  =====================================================
+message                default  group (MAV_DATA_STREAM_*)
+=====================  =======  =====================================================
+SYS_STATUS             1        EXTENDED_STATUS
+GPS_RAW_INT            2        EXTENDED_STATUS
+ATTITUDE               10       EXTRA1
+ATTITUDE_QUATERNION    10       EXTRA1
+VFR_HUD                4        EXTRA2
+GLOBAL_POSITION_INT    5        POSITION
+HOME_POSITION          0.2      POSITION
+HIGHRES_IMU            5        RAW_SENSORS
+SERVO_OUTPUT_RAW       5        RC_CHANNELS
+NAMED_VALUE_FLOAT      5        RAW_CONTROLLER (the whole set of names below each time)
+NAMED_VALUE_INT        1        RAW_CONTROLLER (link counters)
+SYSTEM_TIME            1        EXTENDED_STATUS
+DEBUG_FLOAT_ARRAY      off      none: only MAV_CMD_SET_MESSAGE_INTERVAL turns it on
+=====================  =======  =====================================================
+
+Units and mappings:
+
+- ATTITUDE rates are the body rates (truth); HIGHRES_IMU gyros are the *sensor* outputs, so
+  a gyro fault shows there. HIGHRES_IMU accelerations are the body-axis accelerations of
+  JSBSim (x, y) and ``-Nz * g`` (z), in m/s^2.
+- SERVO_OUTPUT_RAW, port 0: servo ``i`` is surface ``SURFACES[i-1]`` (1 left aileron ...
+  8 right canard), ``pwm = 1500 + 10 * position_deg`` microseconds, clamped to 1000..2000
+  (10 us per degree, positive = trailing edge down; rudder positive = trailing edge left).
+- NAMED_VALUE_FLOAT names (at most 10 characters, units in the name): ``p_cmd_dps``,
+  ``p_ref_dps``, ``p_err_dps`` (measured - reference), ``p_net_dps2`` (network output),
+  ``p_hdg_dps2`` (hedge), ``p_nodes`` (node count), the same with ``q_`` and ``r_``, and
+  ``alloc_sat`` (1 when allocation saturated in the frame).
+- NAMED_VALUE_INT ``rx_dropped`` (malformed packets dropped) and ``rx_refused`` (packets
+  refused by the signing policy); SYS_STATUS ``errors_comm`` is their sum, ``errors_count1``
+  the dropped and ``errors_count2`` the refused count.
+- DEBUG_FLOAT_ARRAY, name ``TELEM``, ``array_id`` :data:`TELEM_ARRAY_ID`: one row of the
+  loop's telemetry columns (:data:`harness.mavlink.vehicle.TELEMETRY_COLUMNS` without
+  ``time_s``) as float32, ``time_usec`` = the loop's ``time_s`` in microseconds. ``harness
+  fly`` records these rows (one per frame) and evaluates the card's criteria on them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.properties import AXES, SURFACES
+
+from .vehicle import TELEMETRY_COLUMNS, Snapshot
+
+#: ``array_id`` of the DEBUG_FLOAT_ARRAY telemetry row (changes when the layout changes).
+TELEM_ARRAY_ID = 1
+#: DEBUG_FLOAT_ARRAY name of the telemetry row.
+TELEM_ARRAY_NAME = "TELEM"
+#: Columns carried in the DEBUG_FLOAT_ARRAY, in order (``time_s`` travels in ``time_usec``).
+TELEM_ARRAY_COLUMNS: tuple[str, ...] = tuple(c for c in TELEMETRY_COLUMNS if c != "time_s")
+
+FT_TO_M = 0.3048
+KT_TO_MPS = 0.514444
+G0_MPS2 = 9.80665
+RAD_TO_DEG = 180.0 / math.pi
+PWM_CENTER_US = 1500
+PWM_US_PER_DEG = 10.0
+
+if len(TELEM_ARRAY_COLUMNS) > 58:  # pragma: no cover - layout guard
+    raise ImportError("telemetry row does not fit one DEBUG_FLOAT_ARRAY (58 floats)")
+
+M = mavlink2
+#: msg id -> (default rate Hz, or 0 for off)
+DEFAULT_RATES_HZ: dict[int, float] = {
+    M.MAVLINK_MSG_ID_SYS_STATUS: 1.0,
+    M.MAVLINK_MSG_ID_GPS_RAW_INT: 2.0,
+    M.MAVLINK_MSG_ID_ATTITUDE: 10.0,
+    M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: 10.0,
+    M.MAVLINK_MSG_ID_VFR_HUD: 4.0,
+    M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 5.0,
+    M.MAVLINK_MSG_ID_HOME_POSITION: 0.2,
+    M.MAVLINK_MSG_ID_HIGHRES_IMU: 5.0,
+    M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW: 5.0,
+    M.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT: 5.0,
+    M.MAVLINK_MSG_ID_NAMED_VALUE_INT: 1.0,
+    M.MAVLINK_MSG_ID_SYSTEM_TIME: 1.0,
+    M.MAVLINK_MSG_ID_DEBUG_FLOAT_ARRAY: 0.0,
+}
+
+#: REQUEST_DATA_STREAM groups (MAV_DATA_STREAM_*) -> message ids.
+DATA_STREAM_GROUPS: dict[int, tuple[int, ...]] = {
+    M.MAV_DATA_STREAM_RAW_SENSORS: (M.MAVLINK_MSG_ID_HIGHRES_IMU,),
+    M.MAV_DATA_STREAM_EXTENDED_STATUS: (
+        M.MAVLINK_MSG_ID_SYS_STATUS,
+        M.MAVLINK_MSG_ID_GPS_RAW_INT,
+        M.MAVLINK_MSG_ID_SYSTEM_TIME,
+    ),
+    M.MAV_DATA_STREAM_RC_CHANNELS: (M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW,),
+    M.MAV_DATA_STREAM_RAW_CONTROLLER: (
+        M.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT,
+        M.MAVLINK_MSG_ID_NAMED_VALUE_INT,
+    ),
+    M.MAV_DATA_STREAM_POSITION: (
+        M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT,
+        M.MAVLINK_MSG_ID_HOME_POSITION,
+    ),
+    M.MAV_DATA_STREAM_EXTRA1: (
+        M.MAVLINK_MSG_ID_ATTITUDE,
+        M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION,
+    ),
+    M.MAV_DATA_STREAM_EXTRA2: (M.MAVLINK_MSG_ID_VFR_HUD,),
+}
+DATA_STREAM_GROUPS[M.MAV_DATA_STREAM_ALL] = tuple(
+    sorted({i for ids in DATA_STREAM_GROUPS.values() for i in ids})
+)
+
+
+def _interval_us(rate_hz: float) -> int | None:
+    return None if rate_hz <= 0.0 else max(1, round(1e6 / rate_hz))
+
+
+@dataclass
+class _Stream:
+    interval_us: int | None
+    next_due_us: int = 0
+
+
+class StreamScheduler:
+    """Per-message intervals in simulation microseconds.
+
+    Parameters
+    ----------
+    frame_us : int
+        Length of one control frame; no stream runs faster than one message per frame.
+    """
+
+    def __init__(self, frame_us: int) -> None:
+        self.frame_us = max(1, int(frame_us))
+        self._streams: dict[int, _Stream] = {
+            msg_id: _Stream(_interval_us(rate)) for msg_id, rate in DEFAULT_RATES_HZ.items()
+        }
+
+    def supports(self, msg_id: int) -> bool:
+        """Whether ``msg_id`` is a streamed message."""
+        return msg_id in self._streams
+
+    def set_interval(self, msg_id: int, interval_us: int | None, now_us: int) -> None:
+        """Set one stream's interval (None: off; below one frame: one per frame)."""
+        stream = self._streams[msg_id]
+        stream.interval_us = None if interval_us is None else max(self.frame_us, interval_us)
+        stream.next_due_us = now_us
+
+    def set_default(self, msg_id: int, now_us: int) -> None:
+        """Return one stream to its default rate."""
+        self.set_interval(msg_id, _interval_us(DEFAULT_RATES_HZ[msg_id]), now_us)
+
+    def interval_us(self, msg_id: int) -> int | None:
+        """Current interval of one stream (None when off)."""
+        return self._streams[msg_id].interval_us
+
+    def due(self, now_us: int) -> list[int]:
+        """Message ids due at ``now_us``; advances their schedules."""
+        out = []
+        for msg_id, stream in self._streams.items():
+            if stream.interval_us is None or now_us < stream.next_due_us:
+                continue
+            out.append(msg_id)
+            stream.next_due_us += stream.interval_us
+            if stream.next_due_us <= now_us:  # fell behind (e.g. after a reset): resync
+                stream.next_due_us = now_us + stream.interval_us
+        return out
+
+    def resync(self, now_us: int) -> None:
+        """Restart every schedule at ``now_us`` (after the clock jumps)."""
+        for stream in self._streams.values():
+            stream.next_due_us = now_us
+
+
+def pwm_from_rad(pos_rad: float) -> int:
+    """SERVO_OUTPUT_RAW value of a surface position: 1500 + 10 us/deg, within 1000..2000."""
+    if not math.isfinite(pos_rad):
+        return 0
+    pwm = PWM_CENTER_US + round(PWM_US_PER_DEG * pos_rad * RAD_TO_DEG)
+    return int(min(2000, max(1000, pwm)))
+
+
+def quaternion_from_euler(
+    phi: float, theta: float, psi: float
+) -> tuple[float, float, float, float]:
+    """Quaternion (w, x, y, z) of a 3-2-1 (yaw, pitch, roll) rotation."""
+    cr, sr = math.cos(phi / 2), math.sin(phi / 2)
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+def _finite(x: float, default: float = 0.0) -> float:
+    return x if math.isfinite(x) else default
+
+
+def _int_clamped(x: float, lo: int, hi: int) -> int:
+    if not math.isfinite(x):
+        return 0
+    return int(min(hi, max(lo, round(x))))
+
+
+#: NAMED_VALUE_FLOAT names -> (snapshot column, scale)
+NAMED_FLOATS: tuple[tuple[str, str, float], ...] = tuple(
+    entry
+    for rate, axis in zip(("p", "q", "r"), AXES, strict=True)
+    for entry in (
+        (f"{rate}_cmd_dps", f"{rate}_cmd_radps", RAD_TO_DEG),
+        (f"{rate}_ref_dps", f"{rate}_ref_radps", RAD_TO_DEG),
+        (f"{rate}_err_dps", f"{rate}_err_radps", RAD_TO_DEG),
+        (f"{rate}_net_dps2", f"{axis}_net_out_radps2", RAD_TO_DEG),
+        (f"{rate}_hdg_dps2", f"{axis}_hedge_radps2", RAD_TO_DEG),
+        (f"{rate}_nodes", f"{axis}_node_count", 1.0),
+    )
+) + (("alloc_sat", "alloc_saturated", 1.0),)
+
+
+@dataclass
+class LinkHealth:
+    """What SYS_STATUS and NAMED_VALUE_INT report about the links."""
+
+    dropped: int = 0
+    refused: int = 0
+    received: int = 0
+    load_permille: int = 0
+    gyro_healthy: bool = True
+
+
+_SENSORS = (
+    M.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    | M.MAV_SYS_STATUS_SENSOR_GPS
+    | M.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+)
+
+
+def build(
+    msg_id: int, mav: mavlink2.MAVLink, snap: Snapshot, health: LinkHealth
+) -> Iterable[mavlink2.MAVLink_message]:
+    """Messages of one stream for one snapshot (NAMED_VALUE_* give several)."""
+    v = snap.values
+    boot_ms = snap.boot_us // 1000
+    if msg_id == M.MAVLINK_MSG_ID_ATTITUDE:
+        yield mav.attitude_encode(
+            boot_ms, v["phi_rad"], v["theta_rad"], v["psi_rad"],
+            v["p_radps"], v["q_radps"], v["r_radps"],
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION:
+        q = quaternion_from_euler(v["phi_rad"], v["theta_rad"], v["psi_rad"])
+        yield mav.attitude_quaternion_encode(
+            boot_ms, *q, v["p_radps"], v["q_radps"], v["r_radps"], [0.0, 0.0, 0.0, 0.0]
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
+        yield mav.global_position_int_encode(
+            boot_ms,
+            _int_clamped(v["lat_deg"] * 1e7, -900_000_000, 900_000_000),
+            _int_clamped(v["lon_deg"] * 1e7, -1_800_000_000, 1_800_000_000),
+            _int_clamped(v["alt_ft"] * FT_TO_M * 1000, -(2**31), 2**31 - 1),
+            _int_clamped((v["alt_ft"] - snap.home_alt_ft) * FT_TO_M * 1000, -(2**31), 2**31 - 1),
+            _int_clamped(v["v_north_fps"] * FT_TO_M * 100, -32768, 32767),
+            _int_clamped(v["v_east_fps"] * FT_TO_M * 100, -32768, 32767),
+            _int_clamped(v["v_down_fps"] * FT_TO_M * 100, -32768, 32767),
+            _int_clamped((v["psi_rad"] * RAD_TO_DEG % 360.0) * 100, 0, 35999),
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_GPS_RAW_INT:
+        ground_mps = math.hypot(v["v_north_fps"], v["v_east_fps"]) * FT_TO_M
+        cog = math.degrees(math.atan2(v["v_east_fps"], v["v_north_fps"])) % 360.0
+        yield mav.gps_raw_int_encode(
+            snap.boot_us,
+            M.GPS_FIX_TYPE_3D_FIX,
+            _int_clamped(v["lat_deg"] * 1e7, -900_000_000, 900_000_000),
+            _int_clamped(v["lon_deg"] * 1e7, -1_800_000_000, 1_800_000_000),
+            _int_clamped(v["alt_ft"] * FT_TO_M * 1000, -(2**31), 2**31 - 1),
+            100, 100,
+            _int_clamped(ground_mps * 100, 0, 65534),
+            _int_clamped(_finite(cog) * 100, 0, 35999),
+            12,
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_VFR_HUD:
+        ground_mps = math.hypot(v["v_north_fps"], v["v_east_fps"]) * FT_TO_M
+        yield mav.vfr_hud_encode(
+            _finite(v["vcas_kts"]) * KT_TO_MPS,
+            _finite(ground_mps),
+            _int_clamped(v["psi_rad"] * RAD_TO_DEG % 360.0, 0, 359),
+            _int_clamped(v["throttle_norm"] * 100, 0, 100),
+            _finite(v["alt_ft"]) * FT_TO_M,
+            _finite(v["hdot_fps"]) * FT_TO_M,
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_HOME_POSITION:
+        yield mav.home_position_encode(
+            _int_clamped(snap.home_lat_deg * 1e7, -900_000_000, 900_000_000),
+            _int_clamped(snap.home_lon_deg * 1e7, -1_800_000_000, 1_800_000_000),
+            _int_clamped(snap.home_alt_ft * FT_TO_M * 1000, -(2**31), 2**31 - 1),
+            0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, snap.boot_us,
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_HIGHRES_IMU:
+        yield mav.highres_imu_encode(
+            snap.boot_us,
+            _finite(v["ax_fps2"]) * FT_TO_M,
+            _finite(v["ay_fps2"]) * FT_TO_M,
+            -_finite(v["nz_g"]) * G0_MPS2,
+            _finite(v["gyro_p_radps"]),
+            _finite(v["gyro_q_radps"]),
+            _finite(v["gyro_r_radps"]),
+            0.0, 0.0, 0.0, 0.0, 0.0,
+            _finite(v["alt_ft"]) * FT_TO_M,
+            0.0,
+            0b1000_0011_1111,  # x/y/z acc, x/y/z gyro, pressure altitude
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW:
+        pwm = [pwm_from_rad(v[f"{s}_pos_rad"]) for s in SURFACES]
+        yield mav.servo_output_raw_encode(snap.boot_us % (2**32), 0, *pwm)
+    elif msg_id == M.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT:
+        for name, column, scale in NAMED_FLOATS:
+            yield mav.named_value_float_encode(boot_ms, name.encode(), v[column] * scale)
+    elif msg_id == M.MAVLINK_MSG_ID_NAMED_VALUE_INT:
+        yield mav.named_value_int_encode(boot_ms, b"rx_dropped", min(health.dropped, 2**31 - 1))
+        yield mav.named_value_int_encode(boot_ms, b"rx_refused", min(health.refused, 2**31 - 1))
+    elif msg_id == M.MAVLINK_MSG_ID_SYS_STATUS:
+        healthy = _SENSORS if health.gyro_healthy else _SENSORS & ~M.MAV_SYS_STATUS_SENSOR_3D_GYRO
+        errors = health.dropped + health.refused
+        total = max(1, health.received + errors)
+        yield mav.sys_status_encode(
+            _SENSORS, _SENSORS, healthy, min(1000, health.load_permille),
+            65535, -1, -1,
+            min(10000, round(10000 * errors / total)),
+            min(errors, 65535), min(health.dropped, 65535), min(health.refused, 65535), 0, 0,
+        )
+    elif msg_id == M.MAVLINK_MSG_ID_SYSTEM_TIME:
+        yield system_time(mav, snap.boot_us)
+    elif msg_id == M.MAVLINK_MSG_ID_DEBUG_FLOAT_ARRAY:
+        data = [float(v[c]) for c in TELEM_ARRAY_COLUMNS]
+        data += [0.0] * (58 - len(data))
+        yield mav.debug_float_array_encode(
+            max(0, round(v["time_s"] * 1e6)), TELEM_ARRAY_NAME.encode(), TELEM_ARRAY_ID, data
+        )
+
+
+def system_time(mav: mavlink2.MAVLink, boot_us: int) -> mavlink2.MAVLink_message:
+    """SYSTEM_TIME: Unix time now and the vehicle's boot time."""
+    return mav.system_time_encode(int(time.time() * 1e6), (boot_us // 1000) % (2**32))
+
+
+def telem_row_from_array(msg: mavlink2.MAVLink_message) -> dict[str, float] | None:
+    """Decode a ``TELEM`` DEBUG_FLOAT_ARRAY into a row of named columns (None if not one)."""
+    if msg.get_type() != "DEBUG_FLOAT_ARRAY" or msg.array_id != TELEM_ARRAY_ID:
+        return None
+    name = msg.name.decode("ascii", "replace") if isinstance(msg.name, bytes) else msg.name
+    if name != TELEM_ARRAY_NAME:
+        return None
+    row = {"time_s": msg.time_usec * 1e-6}
+    row.update(zip(TELEM_ARRAY_COLUMNS, (float(x) for x in msg.data), strict=False))
+    return row

@@ -1,0 +1,506 @@
+"""The vehicle behind the MAVLink bridge: one adaptor over the closed loop.
+
+Everything the bridge does to the aircraft goes through :class:`Vehicle`, which talks to
+:class:`harness.loop.ClosedLoop` only through its public API (``step_frame``, ``read``,
+``write``, ``events``, ``abort_reason``, ``done``, ``recorder``, ``controller``, ``model``,
+``sim.node``) and the property catalog :mod:`harness.properties`. Faults, disturbances
+and sticks are written into the property tree between control frames, so a change takes
+effect at the next frame.
+
+Modes
+-----
+``piloted``
+    The loop runs live (``ClosedLoop(card, live=True)``): rate commands come from the stick
+    properties that MANUAL_CONTROL writes. With ``timeline=False`` (the default for a card
+    loaded over MAVLink) the card's faults, gyro faults and disturbances are left out, so
+    only the ground station's commands change the aircraft.
+``card``
+    The loop flies the card by itself (``live=False``): its inputs, faults and disturbances
+    at their times, exactly as ``harness run`` does. When the card is done its criteria are
+    evaluated on what the loop recorded and the verdict is queued as an event
+    (``card NAME end: PASS``); the vehicle then starts over piloted at the card's initial
+    conditions.
+
+A piloted loop flies segments of :data:`LIVE_SEGMENT_S`; an abort or the end of a segment
+also starts over at trim, so the aircraft flies until the bridge stops.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from harness import properties as P
+from harness.cards import Card, evaluate_criteria
+from harness.cards.schema import TELEMETRY_COLUMNS
+from harness.properties import GYROS
+
+__all__ = ["TELEMETRY_COLUMNS", "Snapshot", "Vehicle", "SurfaceFault", "GyroFailure"]
+
+#: Default card used when ``harness serve`` is started without one: level flight at the
+#: design condition, no inputs, no faults, no criteria.
+DEFAULT_CARD: dict[str, Any] = {
+    "name": "live",
+    "purpose": "live flight from trim at the design condition (harness serve)",
+    "duration_s": 60.0,
+}
+#: A piloted loop flies segments of this length; at the end of one the card is reloaded at
+#: its initial conditions (the closed loop preallocates per segment).
+LIVE_SEGMENT_S = 3600.0
+
+
+class LoopLike(Protocol):
+    """What the vehicle needs from :class:`harness.loop.ClosedLoop`."""
+
+    frame_dt_s: float
+    time_s: float
+    done: bool
+    events: list[tuple[float, str]]
+    abort_reason: str | None
+    recorder: Any
+    model: Any
+    sim: Any
+
+    def step_frame(self) -> None: ...
+    def read(self, prop: P.Property) -> float: ...
+    def write(self, prop: P.Property, value: float) -> None: ...
+
+
+LoopFactory = Callable[[Card, int, bool], LoopLike]
+
+
+def live_card(card: Card) -> Card:
+    """The card as a piloted loop flies it: a long segment, every frame recorded."""
+    record = card.record.model_copy(update={"rate_hz": None})
+    return card.model_copy(update={"duration_s": LIVE_SEGMENT_S, "record": record})
+
+
+def _real_loop(card: Card, seed: int, live: bool) -> LoopLike:
+    from harness.loop import ClosedLoop  # late import: the loop pulls in JSBSim
+
+    return ClosedLoop(live_card(card) if live else card, seed=seed, live=live)
+
+
+class SurfaceFault:
+    """Values of the per-surface fault mode parameter ``SIM_FAIL_SRVn``."""
+
+    NONE = 0
+    LOCK = 1          #: held at SIM_LOCK_SRVn degrees (absolute)
+    LOCK_TRIM = 2     #: held at trim + SIM_LOCK_SRVn degrees
+    STUCK = 3         #: holds the position it had when the fault came on
+    FLOAT = 4         #: floats free
+    HARDOVER_UP = 5   #: driven to its upper limit
+    HARDOVER_DOWN = 6  #: driven to its lower limit
+    NAMES = {0: "none", 1: "lock", 2: "lock_trim", 3: "stuck", 4: "float",
+             5: "hardover_up", 6: "hardover_down"}
+
+
+class GyroFailure:
+    """Values of the per-gyro failure parameter ``SIM_GYR_FAIL_x``."""
+
+    NONE = 0
+    OFF = 1    #: reads zero
+    STUCK = 2  #: holds its output
+    NAMES = {0: "none", 1: "off", 2: "stuck"}
+
+
+#: Extra property values the telemetry messages need besides the recorder columns.
+_EXTRA: dict[str, P.Property] = {
+    "lat_deg": P.lat_deg,
+    "lon_deg": P.lon_deg,
+    "vcas_kts": P.vcas_kts,
+    "hdot_fps": P.hdot_fps,
+    "v_north_fps": P.v_north_fps,
+    "v_east_fps": P.v_east_fps,
+    "v_down_fps": P.v_down_fps,
+    "ax_fps2": P.ax_fps2,
+    "ay_fps2": P.ay_fps2,
+    "throttle_norm": P.throttle_cmd_norm,
+    **{f"gyro_{g}_radps": P.sensor[g] for g in GYROS},
+}
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The tree after one control frame, as the telemetry builders need it.
+
+    Attributes
+    ----------
+    boot_us : int
+        Simulated microseconds since the bridge started (never goes back, across reloads).
+    values : mapping of str to float
+        Recorder columns (``TELEMETRY_COLUMNS``, ``time_s`` = loop time) and extras
+        (``lat_deg``, ``vcas_kts``, ``gyro_p_radps`` ...).
+    home_lat_deg, home_lon_deg, home_alt_ft : float
+        Where the current card started.
+    """
+
+    boot_us: int
+    values: Mapping[str, float]
+    home_lat_deg: float
+    home_lon_deg: float
+    home_alt_ft: float
+
+
+@dataclass
+class _Overrides:
+    """Parameter state the tree cannot tell apart (lock mode, lock angle); reset on a load."""
+
+    surface_mode: dict[str, int] = field(default_factory=dict)
+    lock_deg: dict[str, float] = field(default_factory=dict)
+
+
+def strip_timeline(card: Card) -> Card:
+    """The card without faults, gyro faults and disturbances (criteria left as they are)."""
+    return card.model_copy(update={"faults": [], "gyro_faults": [], "disturbances": []})
+
+
+class Vehicle:
+    """The live aircraft: a closed loop plus the bridge's view of it.
+
+    Parameters
+    ----------
+    card : Card, optional
+        Card whose initial conditions, controller and plant settings to fly (default:
+        :data:`DEFAULT_CARD`).
+    seed : int, optional
+        Run seed (default: each card's own seed).
+    timeline : bool
+        Apply the card's own faults, gyro faults and disturbances while piloted.
+    fly_card : bool
+        Start by flying the card (mode ``card``) instead of piloted.
+    loop_factory : callable, optional
+        ``(card, seed, live) -> loop``; the real :class:`harness.loop.ClosedLoop` by default.
+    """
+
+    def __init__(
+        self,
+        card: Card | None = None,
+        *,
+        seed: int | None = None,
+        timeline: bool = False,
+        fly_card: bool = False,
+        loop_factory: LoopFactory | None = None,
+    ) -> None:
+        self._factory = loop_factory or _real_loop
+        self.seed = seed
+        self.serve_card: Card = card if card is not None else Card.model_validate(DEFAULT_CARD)
+        self.boot_us = 0
+        self.loads = 0
+        self.pending_events: list[str] = []
+        self._event_cursor = 0
+        self._verdict_done = True
+        self.load(self.serve_card, timeline=timeline, fly_card=fly_card)
+
+    # --- loading ------------------------------------------------------------------------
+    def load(
+        self, card: Card, *, timeline: bool = False, fly_card: bool = False,
+        config: Any = None,
+    ) -> None:
+        """Start over at the card's initial conditions, trimmed, piloted or flying the card.
+
+        Parameters
+        ----------
+        card : Card
+            The card.
+        timeline : bool
+            Piloted only: keep the card's faults, gyro faults and disturbances.
+        fly_card : bool
+            Fly the card's own inputs and timeline (mode ``card``).
+        config : ControllerConfig, optional
+            Controller configuration to fly with instead of the card's (a reset keeps the
+            parameters a ground station set).
+        """
+        flown = card if (timeline or fly_card) else strip_timeline(card)
+        seed = self.seed if self.seed is not None else card.seed
+        loop = self._factory(flown, seed, not fly_card)
+        self.loads += 1
+        self.loop = loop
+        self.card = card
+        self.mode = "card" if fly_card else "piloted"
+        self.frame_us = max(1, round(loop.frame_dt_s * 1e6))
+        node = loop.sim.node  # cached property nodes of the loop's Simulation
+        self._extra_nodes = [(name, node(prop)) for name, prop in _EXTRA.items()]
+        self._gyro_fault_nodes = [node(t[g]) for g in GYROS
+                                  for t in (P.gyro_fail_off, P.gyro_fail_stuck)]
+        self._event_cursor = len(loop.events)
+        self._overrides = _Overrides()
+        self._config_view: Any = None
+        if config is not None and config != self.controller_config():
+            self.reconfigure(config)
+        self._timeline = timeline
+        self._verdict_done = not fly_card
+        self.home = (loop.read(P.lat_deg), loop.read(P.lon_deg), loop.read(P.alt_ft))
+        self.last_verdict: str | None = None
+        what = "flying card" if fly_card else "piloted"
+        self.pending_events.append(f"card {card.name} loaded, {what}")
+        if fly_card:
+            self.pending_events.append(f"card {card.name} start")
+
+    @property
+    def frame_dt_s(self) -> float:
+        """Length of one control frame, s."""
+        return self.loop.frame_dt_s
+
+    @property
+    def time_s(self) -> float:
+        """Loop time (since the current card was loaded), s."""
+        return self.loop.time_s
+
+    # --- stepping -----------------------------------------------------------------------
+    def step(self) -> None:
+        """One control frame; new events are queued in :attr:`pending_events`.
+
+        When the loop is done the vehicle starts over piloted at the card's initial
+        conditions: after an abort, at the end of a flown card (after its verdict) and at
+        the end of a piloted segment (:data:`LIVE_SEGMENT_S`).
+        """
+        loop = self.loop
+        loop.step_frame()
+        self.boot_us += self.frame_us
+        events = loop.events
+        for _t, text in events[self._event_cursor :]:
+            self.pending_events.append(text)
+        self._event_cursor = len(events)
+        if not loop.done:
+            return
+        if self.mode == "card":
+            self.finish_card(stopped=False)
+        if loop.abort_reason is not None:
+            self.pending_events.append("abort: reloading the card at trim")
+        elif self.mode == "piloted":
+            self.pending_events.append(f"piloted segment of {LIVE_SEGMENT_S:g} s ended")
+        self.load(self.card, timeline=self._timeline and self.mode == "piloted")
+
+    def finish_card(self, *, stopped: bool) -> str | None:
+        """Evaluate the card being flown on what the loop recorded; queue the verdict.
+
+        Returns
+        -------
+        str or None
+            The verdict text, None when no card is being flown or it was judged already.
+        """
+        if self.mode != "card" or self._verdict_done:
+            return None
+        self._verdict_done = True
+        loop = self.loop
+        if loop.abort_reason is not None:
+            verdict = f"ABORTED ({loop.abort_reason})"
+        elif stopped:
+            verdict = f"ABORTED (stopped at {loop.time_s:.2f} s)"
+        else:
+            results = evaluate_criteria(
+                self.card, loop.recorder.arrays(), self.card.timeline_windows_s()
+            )
+            failed = [r.name for r in results if not r.passed]
+            verdict = "PASS" if not failed else "FAIL " + ",".join(failed)
+        self.last_verdict = verdict.split(" ")[0]
+        self.pending_events.append(f"card {self.card.name} end: {verdict}")
+        return verdict
+
+    def take_events(self) -> list[str]:
+        """Events queued since the last call (loads, faults, verdicts, aborts)."""
+        out, self.pending_events = self.pending_events, []
+        return out
+
+    # --- reading ------------------------------------------------------------------------
+    def read(self, prop: P.Property) -> float:
+        """Value of one property."""
+        return float(self.loop.read(prop))
+
+    def write(self, prop: P.Property, value: float) -> None:
+        """Set one property (takes effect at the next control frame)."""
+        self.loop.write(prop, float(value))
+
+    def row(self) -> np.ndarray:
+        """The loop's last recorded telemetry row (:data:`TELEMETRY_COLUMNS` first).
+
+        The loop records at the start of a frame: truth at the frame time with the
+        controller output of that frame, exactly as ``harness run`` records it.
+        """
+        return self.loop.recorder.last_row()
+
+    @property
+    def rows_recorded(self) -> int:
+        """Rows the current loop has recorded."""
+        return int(self.loop.recorder.count)
+
+    def snapshot(self) -> Snapshot:
+        """The tree now, for telemetry."""
+        values = dict(zip(TELEMETRY_COLUMNS, self.row().tolist(), strict=False))
+        for name, n in self._extra_nodes:
+            values[name] = n.get_double_value()
+        return Snapshot(self.boot_us, values, *self.home)
+
+    # --- pilot --------------------------------------------------------------------------
+    def set_sticks(self, lateral: float, longitudinal: float, pedals: float) -> None:
+        """Normalized stick and pedal positions (clipped to -1..1) for the next frames."""
+        for prop, value in ((P.lat_stick_norm, lateral), (P.lon_stick_norm, longitudinal),
+                            (P.pedal_norm, pedals)):
+            self.write(prop, min(1.0, max(-1.0, value)) if math.isfinite(value) else 0.0)
+
+    # --- surface faults -----------------------------------------------------------------
+    def surface_limits_rad(self, surface: str) -> tuple[float, float]:
+        """Position limits of a surface, from the loop's onboard model (the derivative
+        table's actuator data)."""
+        model = getattr(self.loop, "model", None)
+        lim = getattr(model, "limits", {}).get(surface)
+        if lim is None:
+            raise KeyError(f"no position limits for {surface}")
+        return float(lim.min_rad), float(lim.max_rad)
+
+    def surface_mode(self, surface: str) -> int:
+        """Current ``SIM_FAIL_SRVn`` value of a surface, from the tree."""
+        sp = P.surface[surface]
+        if self.read(sp.fault_lock) >= 0.5:
+            mode = self._overrides.surface_mode.get(surface, SurfaceFault.LOCK)
+            return mode if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM) else 1
+        if self.read(sp.fault_stuck) >= 0.5:
+            return SurfaceFault.STUCK
+        if self.read(sp.fault_float) >= 0.5:
+            return SurfaceFault.FLOAT
+        hardover = self.read(sp.fault_hardover)
+        if hardover > 0.5:
+            return SurfaceFault.HARDOVER_UP
+        if hardover < -0.5:
+            return SurfaceFault.HARDOVER_DOWN
+        return SurfaceFault.NONE
+
+    def lock_deg(self, surface: str) -> float:
+        """``SIM_LOCK_SRVn``: the lock angle parameter of a surface, deg."""
+        if surface in self._overrides.lock_deg:
+            return self._overrides.lock_deg[surface]
+        return math.degrees(self.read(P.surface[surface].fault_lock_angle_rad))
+
+    def lock_target_rad(self, surface: str, mode: int, angle_deg: float) -> float:
+        """Absolute lock position of a lock mode and angle parameter."""
+        if mode == SurfaceFault.LOCK_TRIM:
+            return self.read(P.surface[surface].trim_rad) + math.radians(angle_deg)
+        return math.radians(angle_deg)
+
+    def check_lock(self, surface: str, mode: int, angle_deg: float) -> str | None:
+        """Why a lock is impossible (outside the position limits), or None."""
+        if mode not in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
+            return None
+        target = self.lock_target_rad(surface, mode, angle_deg)
+        lo, hi = self.surface_limits_rad(surface)
+        if not lo - 1e-9 <= target <= hi + 1e-9:
+            return (f"{surface} lock at {math.degrees(target):.2f} deg is outside "
+                    f"{math.degrees(lo):.1f}..{math.degrees(hi):.1f} deg")
+        return None
+
+    def set_surface_mode(self, surface: str, mode: int) -> None:
+        """Apply a ``SIM_FAIL_SRVn`` mode to a surface (clears its other modes)."""
+        sp = P.surface[surface]
+        old = self.surface_mode(surface)
+        if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
+            angle = self._overrides.lock_deg.get(surface, 0.0)
+            self.write(sp.fault_lock_angle_rad, self.lock_target_rad(surface, mode, angle))
+        self.write(sp.fault_lock, 1.0 if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM)
+                   else 0.0)
+        self.write(sp.fault_stuck, 1.0 if mode == SurfaceFault.STUCK else 0.0)
+        self.write(sp.fault_float, 1.0 if mode == SurfaceFault.FLOAT else 0.0)
+        hardover = {SurfaceFault.HARDOVER_UP: 1.0, SurfaceFault.HARDOVER_DOWN: -1.0}
+        self.write(sp.fault_hardover, hardover.get(mode, 0.0))
+        self._overrides.surface_mode[surface] = mode
+        if mode != old:
+            name = SurfaceFault.NAMES.get(mode, str(mode))
+            state = "off" if mode == SurfaceFault.NONE else f"on ({name})"
+            self.pending_events.append(f"fault {surface} {state}")
+
+    def set_lock_deg(self, surface: str, angle_deg: float) -> None:
+        """Set the lock angle parameter; moves the surface now if it is locked."""
+        self._overrides.lock_deg[surface] = angle_deg
+        mode = self.surface_mode(surface)
+        if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
+            self.write(P.surface[surface].fault_lock_angle_rad,
+                       self.lock_target_rad(surface, mode, angle_deg))
+
+    def loss_of_effectiveness(self, surface: str) -> float:
+        """``SIM_LOE_SRVn``: fraction of the surface's effectiveness lost (0..1)."""
+        return 1.0 - self.read(P.surface[surface].fault_effectiveness)
+
+    def set_loss_of_effectiveness(self, surface: str, loss: float) -> None:
+        """Set the lost fraction of a surface's effectiveness."""
+        old = self.loss_of_effectiveness(surface)
+        self.write(P.surface[surface].fault_effectiveness, 1.0 - loss)
+        if abs(old - loss) > 1e-9:
+            state = "off" if loss == 0.0 else f"on (loss {100 * loss:.0f} %)"
+            self.pending_events.append(f"fault {surface} effectiveness {state}")
+
+    def clear_surface(self, surface: str) -> None:
+        """Remove every fault of a surface."""
+        self.set_surface_mode(surface, SurfaceFault.NONE)
+        self.set_loss_of_effectiveness(surface, 0.0)
+
+    # --- gyros --------------------------------------------------------------------------
+    def gyro_mode(self, gyro: str) -> int:
+        """``SIM_GYR_FAIL_x`` of a gyro, from the tree."""
+        if self.read(P.gyro_fail_off[gyro]) >= 0.5:
+            return GyroFailure.OFF
+        if self.read(P.gyro_fail_stuck[gyro]) >= 0.5:
+            return GyroFailure.STUCK
+        return GyroFailure.NONE
+
+    def set_gyro_mode(self, gyro: str, mode: int) -> None:
+        """Apply a gyro failure mode (clears the other one)."""
+        old = self.gyro_mode(gyro)
+        self.write(P.gyro_fail_off[gyro], 1.0 if mode == GyroFailure.OFF else 0.0)
+        self.write(P.gyro_fail_stuck[gyro], 1.0 if mode == GyroFailure.STUCK else 0.0)
+        if mode != old:
+            state = "off" if mode == GyroFailure.NONE else f"on ({GyroFailure.NAMES[mode]})"
+            self.pending_events.append(f"fault gyro {gyro} {state}")
+
+    def gyro_bias_radps(self, gyro: str) -> float:
+        """Bias of a rate gyro, rad/s."""
+        return self.read(P.gyro_bias_radps[gyro])
+
+    def set_gyro_bias_radps(self, gyro: str, value: float) -> None:
+        """Set the bias of a rate gyro, rad/s."""
+        self.write(P.gyro_bias_radps[gyro], value)
+
+    def gyro_noise_radps(self, gyro: str) -> float:
+        """Noise standard deviation of a rate gyro, rad/s."""
+        return self.read(P.gyro_noise_radps[gyro])
+
+    def set_gyro_noise_radps(self, gyro: str, value: float) -> None:
+        """Set the noise standard deviation of a rate gyro, rad/s."""
+        self.write(P.gyro_noise_radps[gyro], value)
+
+    def clear_gyro(self, gyro: str) -> None:
+        """Remove a gyro's failure; bias and noise back to the card's sensor settings."""
+        self.set_gyro_mode(gyro, GyroFailure.NONE)
+        sensors = self.card.sensors
+        self.set_gyro_bias_radps(gyro, math.radians(getattr(sensors.gyro_bias_dps, gyro)))
+        self.set_gyro_noise_radps(gyro, math.radians(getattr(sensors.gyro_noise_dps, gyro)))
+
+    def gyros_healthy(self) -> bool:
+        """False while any gyro failure is on."""
+        return not any(n.get_double_value() >= 0.5 for n in self._gyro_fault_nodes)
+
+    # --- disturbances -------------------------------------------------------------------
+    def disturbance_lbsft(self, axis: str) -> float:
+        """Disturbance moment about an axis, lbf*ft."""
+        return self.read(P.disturbance_lbsft[axis])
+
+    def set_disturbance_lbsft(self, axis: str, value: float) -> None:
+        """Set the disturbance moment about an axis, lbf*ft."""
+        self.write(P.disturbance_lbsft[axis], value)
+
+    # --- controller ---------------------------------------------------------------------
+    def controller_config(self) -> Any:
+        """The controller configuration: the one given last (in force from the next frame)
+        or the controller's own (None if the loop has no controller)."""
+        if self._config_view is not None:
+            return self._config_view
+        controller = getattr(self.loop, "controller", None)
+        return getattr(controller, "config", None)
+
+    def reconfigure(self, config: Any) -> None:
+        """Give the controller a new configuration (in force from the next frame)."""
+        self.loop.controller.reconfigure(config)  # type: ignore[attr-defined]
+        self._config_view = config

@@ -1,0 +1,86 @@
+"""``harness serve`` / ``harness fly`` command lines: bad input is one line and exit 2; a
+ground station that listens (as QGroundControl does on 14550) is found by ``--out``."""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from harness.mavlink.ground import GroundStation, ServeProcess
+
+
+def _harness(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "harness", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("args", [
+    ["serve", "--out", "tcp:127.0.0.1:5760"],
+    ["serve", "--listen", "udpout:127.0.0.1:5760"],
+    ["serve", "no_such_card_anywhere"],
+    ["serve", "--speed", "-1"],
+    ["serve", "--fly-card"],
+    ["serve", "--signing-key", "/no/such/key"],
+    ["fly", "nominal", "--connect", "bogus", "--out", "unused"],
+])
+def test_bad_input_is_one_line_and_exit_2(args):
+    proc = _harness(*args)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "error" in lines[0]
+
+
+def test_fly_without_a_vehicle_says_so(tmp_path):
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = _harness("fly", "nominal", "--connect", f"udpin:127.0.0.1:{port}",
+                    "--out", str(tmp_path), "--timeout", "1")
+    assert proc.returncode == 2
+    assert "no vehicle heard" in proc.stderr
+
+
+def test_list_cards_numbers_the_shipped_cards():
+    from harness.cards import shipped_cards
+
+    proc = _harness("serve", "--list-cards")
+    assert proc.returncode == 0
+    lines = proc.stdout.strip().splitlines()
+    assert lines[0].startswith("0 ")
+    assert [line.split()[1] for line in lines[1:]] == list(shipped_cards())
+
+
+def test_a_listening_ground_station_gets_telemetry_and_commands_back():
+    gs = GroundStation("udpin:127.0.0.1:0")
+    try:
+        port = gs.link.local_port
+        with ServeProcess(["--out", f"udpout:127.0.0.1:{port}"]) as serve:
+            hb = gs.wait_heartbeat(10.0)
+            assert hb.get_srcSystem() == 1
+            # replies go back over the vehicle's --out link
+            assert gs.param_get("SIM_FAIL_SRV1")[0] == 0.0
+            # a second serve cannot take the same --listen port
+            busy = _harness("serve", "--out", "none", "--listen", f"udpin:127.0.0.1:{serve.port}",
+                            "--duration", "1")
+            assert busy.returncode == 2 and "cannot open links" in busy.stderr
+            assert serve.stop() == 0
+            time.sleep(0.1)
+    finally:
+        gs.close()
+
+
+@pytest.mark.slow
+def test_serve_fly_card_prints_the_verdict_of_harness_run():
+    from harness.cards import load_card, shipped_cards
+    from harness.run import run_card
+
+    ran = run_card(load_card(shipped_cards()["nominal"])).metrics
+    proc = _harness("serve", "nominal", "--fly-card", "--speed", "30", "--duration", "31",
+                    "--out", "none", "--listen", "udpin:127.0.0.1:0")
+    assert proc.returncode == 0, proc.stderr
+    assert "card nominal start" in proc.stdout
+    assert f"card nominal end: {ran['verdict']}" in proc.stdout

@@ -1,0 +1,229 @@
+"""Signing, fuzzing and the logs of ``harness serve`` (real UDP, real closed loop)."""
+
+from __future__ import annotations
+
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from pymavlink.dialects.v20 import common as M
+
+from harness.mavlink.ground import INT32, REAL32, GroundStation, NoAnswer, ServeProcess
+from harness.mavlink.links import signing_timestamp_now
+from harness.record import read_telemetry
+
+KEY_TEXT = "flight test signing passphrase"
+
+
+class Log:
+    def __init__(self) -> None:
+        self.msgs: list = []
+
+    def __call__(self, msg) -> None:
+        self.msgs.append((time.monotonic(), msg))
+
+    def of(self, kind: str, since: float = 0.0) -> list:
+        return [m for t, m in self.msgs if m.get_type() == kind and t >= since]
+
+
+def pump(gs: GroundStation, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        gs.poll(0.02)
+
+
+def station(url: str, key: bytes | None = None) -> GroundStation:
+    log = Log()
+    gs = GroundStation(url, key=key, on_message=log)
+    gs.log = log
+    gs.wait_heartbeat(10.0)
+    return gs
+
+
+def _named_int(gs: GroundStation, name: str, since: float) -> list[int]:
+    return [m.value for m in gs.log.of("NAMED_VALUE_INT", since) if m.name == name]
+
+
+def test_signing_refuses_unsigned_fault_commands_while_telemetry_flows(tmp_path: Path):
+    import hashlib
+
+    key_file = tmp_path / "key.txt"
+    key_file.write_text(KEY_TEXT + "\n")
+    key = hashlib.sha256(KEY_TEXT.encode()).digest()
+    with ServeProcess(["--signing-key", str(key_file)]) as serve:
+        plain = station(serve.url)          # no key: may read, may not command
+        try:
+            since = time.monotonic()
+            pump(plain, 1.2)
+            received = [m for _t, m in plain.log.msgs if m.get_srcSystem() == 1]
+            assert plain.log.of("ATTITUDE", since), "telemetry flows to unsigned listeners"
+            signed_flag = M.MAVLINK_IFLAG_SIGNED
+            assert received and all(m.get_msgbuf()[2] & signed_flag for m in received), (
+                "everything the vehicle sends is signed")
+            # unsigned fault command: refused, no ack, no fault
+            with pytest.raises(NoAnswer):
+                plain.command(M.MAV_CMD_INJECT_FAILURE, M.FAILURE_UNIT_SYSTEM_SERVO,
+                              M.FAILURE_TYPE_STUCK, 4, timeout_s=2.0)
+            assert plain.param_get("SIM_FAIL_SRV4") == (0.0, INT32)   # reads are allowed
+            # unsigned parameter set: refused (no echo of a new value)
+            plain.param_set_nowait("SIM_LOE_SRV1", 0.5, REAL32)
+            # unsigned manual control: refused
+            for _ in range(20):
+                plain.manual_control(0.5, 0.0, 0.0)
+                plain.poll(0.02)
+            pump(plain, 0.5)
+            assert plain.param_get("SIM_LOE_SRV1") == (0.0, REAL32)
+            cmd = [m.value for m in plain.log.of("NAMED_VALUE_FLOAT") if m.name == "p_cmd_dps"]
+            assert cmd and all(v == 0.0 for v in cmd)
+            # the refusals are counted (NAMED_VALUE_INT at 1 Hz)
+            counted = plain.wait(lambda m: m.get_type() == "NAMED_VALUE_INT"
+                                 and m.name == "rx_refused" and m.value >= 22, 3.0)
+            assert counted.value >= 22       # 20 manual controls, a parameter set, a command
+        finally:
+            plain.close()
+
+        wrong = station(serve.url, key=bytes(32))   # wrong key: refused too
+        try:
+            with pytest.raises(NoAnswer):
+                wrong.command(M.MAV_CMD_INJECT_FAILURE, M.FAILURE_UNIT_SYSTEM_SERVO,
+                              M.FAILURE_TYPE_STUCK, 4, timeout_s=2.0)
+        finally:
+            wrong.close()
+
+        signed = station(serve.url, key=key)
+        signed.mav.signing.timestamp = signing_timestamp_now() + 100_000
+        try:
+            assert signed.command(M.MAV_CMD_INJECT_FAILURE, M.FAILURE_UNIT_SYSTEM_SERVO,
+                                  M.FAILURE_TYPE_STUCK, 4) == M.MAV_RESULT_ACCEPTED
+            assert signed.param_get("SIM_FAIL_SRV4") == (3.0, INT32)
+            assert signed.param_set("SIM_LOE_SRV1", 0.5) == 0.5
+            verified = [m for _t, m in signed.log.msgs if m.get_srcSystem() == 1]
+            assert verified and all(m.get_signed() for m in verified), "signatures check out"
+        finally:
+            signed.close()
+        assert serve.stop() == 0
+
+
+def _valid_packets(mav: M.MAVLink, rng: random.Random) -> list[bytes]:
+    """Well-formed messages with absurd contents."""
+    nan, inf = float("nan"), float("inf")
+    msgs = [
+        mav.param_set_encode(1, 1, b"SIM_LOE_SRV1", nan, REAL32),
+        mav.param_set_encode(1, 1, b"SIM_DIST_ROLL", inf, REAL32),
+        mav.param_set_encode(1, 1, b"RBF_MAX_NODES", 1e30, REAL32),
+        mav.param_set_encode(1, 1, b"SIM_FAIL_SRV3", 0.0, 77),
+        mav.param_set_encode(1, 1, bytes(rng.randrange(1, 256) for _ in range(16)), 1.0, 9),
+        mav.param_request_read_encode(1, 1, b"\xff\xfe", -1),
+        mav.param_request_read_encode(1, 1, b"", 30000),
+        mav.command_long_encode(1, 1, rng.randrange(65536), 0,
+                                *(rng.choice([nan, inf, -inf, 1e38, -1, 0, 3]) for _ in range(7))),
+        mav.command_long_encode(1, 1, M.MAV_CMD_INJECT_FAILURE, 0, nan, inf, -1, 0, 0, 0, 0),
+        mav.command_long_encode(1, 1, M.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 30, -7, 0, 0, 0, 0, 0),
+        mav.command_long_encode(1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, 1e12, 0, 0, 0, 0, 0, 0),
+        mav.command_int_encode(1, 1, 0, rng.randrange(65536), 0, 0, nan, inf, 0, 0,
+                               rng.randrange(-2**31, 2**31), 0, nan),
+        mav.manual_control_encode(1, -32768, 32767, 0, 32767, 65535),
+        mav.request_data_stream_encode(1, 1, rng.randrange(256), rng.randrange(65536), 1),
+        mav.mission_request_list_encode(1, 1, rng.randrange(256)),
+        mav.mission_count_encode(1, 1, 65535, 0),
+        mav.timesync_encode(0, -1),
+    ]
+    return [bytes(m.pack(mav)) for m in msgs]
+
+
+def _mutate(packet: bytes, rng: random.Random) -> bytes:
+    data = bytearray(packet)
+    choice = rng.randrange(4)
+    if choice == 0:                      # flip bits
+        for _ in range(rng.randrange(1, 4)):
+            data[rng.randrange(len(data))] ^= 1 << rng.randrange(8)
+    elif choice == 1:                    # truncate
+        data = data[: rng.randrange(1, len(data))]
+    elif choice == 2:                    # lie about the length
+        data[1] = rng.randrange(256)
+    else:                                # two packets glued with junk between
+        data = data + bytes(rng.randrange(256) for _ in range(rng.randrange(1, 20))) + data
+    return bytes(data)
+
+
+def test_fuzzed_packets_are_dropped_and_counted_and_the_bridge_keeps_flying():
+    rng = random.Random(6)
+    with ServeProcess() as serve:
+        gs = station(serve.url)
+        import socket
+
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        sock.bind(("127.0.0.1", 0))
+        try:
+            mav = M.MAVLink(None, 255, 190)
+            started = time.monotonic()
+            att_before = gs.wait_type("ATTITUDE").time_boot_ms
+            sent = 0
+            for i in range(3000):
+                kind = i % 3
+                if kind == 0:
+                    packet = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 300)))
+                    if rng.random() < 0.5:
+                        packet = b"\xfd" + packet
+                elif kind == 1:
+                    packet = _mutate(rng.choice(_valid_packets(mav, rng)), rng)
+                else:
+                    packet = rng.choice(_valid_packets(mav, rng))
+                sock.sendto(packet, ("127.0.0.1", serve.port))
+                sent += 1
+                if i % 100 == 0:
+                    gs.poll(0.0)
+                    time.sleep(0.01)          # bounded rate: about 3000 packets in 1 s
+            assert sent == 3000
+            assert time.monotonic() - started < 30.0
+            since = time.monotonic()
+            pump(gs, 2.5)
+            assert serve.alive(), serve.stderr
+            # still answering
+            assert gs.param_get("SIM_FAIL_SRV1")[1] == INT32
+            assert gs.command(40001) == M.MAV_RESULT_UNSUPPORTED
+            # still flying: simulated time moves on, altitude sane
+            att = gs.log.of("ATTITUDE", since)
+            assert att and att[-1].time_boot_ms > att_before
+            pos = gs.log.of("GLOBAL_POSITION_INT", since)
+            assert pos and 1000 < pos[-1].alt / 1000 / 0.3048 < 60000
+            # and the garbage was counted
+            dropped = _named_int(gs, "rx_dropped", since)
+            assert dropped and dropped[-1] > 500
+            status = gs.log.of("SYS_STATUS", since)
+            assert status and status[-1].errors_comm > 500
+        finally:
+            sock.close()
+            gs.close()
+        assert serve.stop() == 0, serve.stderr
+
+
+def test_tlog_and_telemetry_file_are_written_on_sigterm(tmp_path: Path):
+    tlog = tmp_path / "serve.tlog"
+    tel_dir = tmp_path / "tel"
+    with ServeProcess(["--tlog", str(tlog), "--telemetry", str(tel_dir)]) as serve:
+        gs = station(serve.url)
+        try:
+            gs.param_get("SIM_FAIL_SRV1")
+            gs.command(M.MAV_CMD_INJECT_FAILURE, M.FAILURE_UNIT_SYSTEM_SERVO,
+                       M.FAILURE_TYPE_STUCK, 2)
+            pump(gs, 1.0)
+        finally:
+            gs.close()
+        assert serve.stop(signum=signal.SIGTERM) == 0, serve.stderr
+    dump = Path(sys.executable).parent / "mavlogdump.py"
+    out = subprocess.run([sys.executable, str(dump), "--show-source", str(tlog)],
+                         capture_output=True, text=True, timeout=120, check=True).stdout
+    assert "HEARTBEAT" in out and "ATTITUDE" in out and "COMMAND_ACK" in out
+    assert "PARAM_REQUEST_READ" in out and "COMMAND_LONG" in out     # received, logged too
+    assert "fault aileron_right on (stuck)" in out
+    tel = read_telemetry(tel_dir / "telemetry.parquet")
+    from harness.cards.schema import TELEMETRY_COLUMNS
+
+    assert set(TELEMETRY_COLUMNS) <= set(tel)
+    assert len(tel["time_s"]) > 50
+    assert (tel["time_s"][1:] > tel["time_s"][:-1]).all()
