@@ -58,7 +58,8 @@ def test_run_writes_telemetry_metrics_card_and_plots(tmp_path: Path) -> None:
         assert key in metrics
     assert set(metrics["node_count"]) == {"roll", "pitch", "yaw"}
     assert set(metrics["max_error_dps"]["roll"]) == {"roll", "pitch", "yaw"}
-    assert metrics["criteria"][0]["value"] == pytest.approx(metrics["max_error_dps"]["roll"]["roll"])
+    roll_max_dps = metrics["max_error_dps"]["roll"]["roll"]
+    assert metrics["criteria"][0]["value"] == pytest.approx(roll_max_dps)
     tel = read_telemetry(tmp_path / "telemetry.parquet")
     assert len(tel["time_s"]) == 300
     assert np.allclose(np.diff(tel["time_s"]), 0.01)
