@@ -159,6 +159,7 @@ class Allocator:
         keep = eigenvalues > 1e-12 * max(float(eigenvalues.max()), 1e-300)
         vectors = vectors[:, keep]
         self._modes = tuple(float(v) for v in eigenvalues[keep])
+        self._factors = np.zeros(len(self._modes))
         self._lift = r_inv_sqrt[:, None] * vectors  # n x k
         self._project = (vectors.T * r_inv_sqrt[None, :]) @ b0.T  # k x 3
         self._b_per_unit = b0
@@ -180,12 +181,32 @@ class Allocator:
         tuple of (numpy.ndarray, bool, bool)
             As :meth:`solve`.
         """
-        project = self._project @ moment_radps2
-        project *= [scale / (scale * scale * mode + 1.0) for mode in self._modes]
-        x = self._lift @ project
+        x = self.unconstrained(moment_radps2, scale)
         if (x >= lower_rad).all() and (x <= upper_rad).all():
             return x, False, False
         return self.solve(b_matrix, moment_radps2, lower_rad, upper_rad, hold_rad)
+
+    def unconstrained(self, moment_radps2: np.ndarray, scale: float) -> np.ndarray:
+        """The exact unconstrained minimiser for ``B = scale * b_per_unit`` (no bounds).
+
+        Parameters
+        ----------
+        moment_radps2 : numpy.ndarray
+            Moment to allocate (3,), rad/s^2.
+        scale : float
+            The scale of :meth:`prepare_unconstrained` (dynamic pressure, psf).
+
+        Returns
+        -------
+        numpy.ndarray
+            n deflections; within the bounds of a frame it is the QP's answer.
+        """
+        project = self._project @ moment_radps2
+        factors = self._factors
+        for i, mode in enumerate(self._modes):
+            factors[i] = scale / (scale * scale * mode + 1.0)
+        project *= factors
+        return self._lift @ project
 
     def _empty_constraints(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         if n not in self._empty:

@@ -234,7 +234,12 @@ class Controller:
         self._pi.reset()
         if self._networks is not None:
             self._networks.reset()
-        self._previous_cmd = np.zeros(self._n)
+        self._previous = [0.0] * self._n
+
+    @property
+    def _previous_cmd(self) -> np.ndarray:
+        """Previous commands (the origin of this frame's rate limits), as an array."""
+        return np.array(self._previous)
 
     def reconfigure(self, config: ControllerConfig) -> None:
         """Use ``config`` from the next step on.
@@ -328,7 +333,15 @@ class Controller:
         self._kp = tuple(config.kp_1ps)
         self._ki = tuple(config.ki_1ps2)
         self._step_rad = self._rate_radps * dt
-        self._rates_buffer = np.zeros(3)
+        # (min, max, per-frame step) per surface, as floats for the per-frame arithmetic
+        self._limits = tuple(
+            zip(
+                self._min_rad.tolist(),
+                self._max_rad.tolist(),
+                self._step_rad.tolist(),
+                strict=True,
+            )
+        )
 
     # --- one frame ---------------------------------------------------------------------
     def step(self, meas: Measurements, cmd: RateCommand) -> ControlOutput:
@@ -353,9 +366,10 @@ class Controller:
             self._pending = None
         positions = meas.surface_pos_rad
         p, q, r = meas.p_radps, meas.q_radps, meas.r_radps
+        alpha, beta, vtrue, qbar = meas.alpha_rad, meas.beta_rad, meas.vtrue_fps, meas.qbar_psf
         command = (cmd.p_radps, cmd.q_radps, cmd.r_radps)
         # one sum is non-finite exactly when some term is (or it overflows): cheap check
-        total = p + q + r + meas.alpha_rad + meas.beta_rad + meas.vtrue_fps + meas.qbar_psf
+        total = p + q + r + alpha + beta + vtrue + qbar
         if not math.isfinite(total + sum(positions) + sum(command)):
             return self._hold_output(np.array(positions[: self._n], dtype=float))
         if not self._started:
@@ -368,80 +382,70 @@ class Controller:
             self._actuators.hold(self._held, controlled_pos)
 
         # error and networks
-        refs = self._references.rates_radps()
+        references = self._references
+        refs = references.rates_radps()
         e1 = self._pi.integral_rad
         e2 = (p - refs[0], q - refs[1], r - refs[2])
         networks = self._networks
         if networks is not None:
             v0, bpe, norm = self._lyapunov_terms(e1, e2)
-            x = self._rates_buffer  # the networks copy what they keep
-            x[0] = p
-            x[1] = q
-            x[2] = r
-            net = networks.step(x, v0, bpe, e2, norm).tolist()
+            net = networks.step((p, q, r), v0, bpe, e2, norm).tolist()
             net_out = (net[0], net[1], net[2])
             cap_hit = any(networks.cap_hit)
             counts = networks.node_counts()
         else:
-            net_out = (0.0, 0.0, 0.0)
+            net_out = _ZERO3
             cap_hit = False
             counts = (0, 0, 0)
 
         # pseudo-control (eq. 57) and the moment to allocate (Sec. V.C)
-        accel = self._references.accels_radps2(command)
+        accel = references.accels_radps2(command)
         inv = self._inversion
-        moment = inv.aero_moment_lbfft(
-            p, q, r, meas.alpha_rad, meas.beta_rad, meas.vtrue_fps, meas.qbar_psf, positions
-        )
+        moment = inv.aero_moment_lbfft(p, q, r, alpha, beta, vtrue, qbar, positions)
         free = inv.free_accel_radps2(p, q, r, moment)
         kp, ki = self._kp, self._ki
-        m_alloc = np.array(
-            (
-                accel[0] - kp[0] * e2[0] - ki[0] * e1[0] - net_out[0] - free[0],
-                accel[1] - kp[1] * e2[1] - ki[1] * e1[1] - net_out[1] - free[1],
-                accel[2] - kp[2] * e2[2] - ki[2] * e1[2] - net_out[2] - free[2],
-            )
+        m_alloc = (
+            accel[0] - kp[0] * e2[0] - ki[0] * e1[0] - net_out[0] - free[0],
+            accel[1] - kp[1] * e2[1] - ki[1] * e1[1] - net_out[1] - free[1],
+            accel[2] - kp[2] * e2[2] - ki[2] * e1[2] - net_out[2] - free[2],
         )
-        b_all = inv.effectiveness_radps2(meas.qbar_psf)
+        m_alloc_array = np.array(m_alloc)
+        b_all = inv.effectiveness_radps2(qbar)
 
         # allocation within the tighter of position and per-frame rate limits
-        previous = self._previous_cmd
-        lower, upper = frame_bounds(previous, self._min_rad, self._max_rad, self._step_rad)
         if any_held:
-            columns = self._free_columns
-            held = self._held
-            demand = m_alloc - b_all[:, held] @ controlled_pos[held]
-            solution, fallback, saturated = self._allocator.solve(
-                b_all[:, columns], demand, lower[columns], upper[columns], previous[columns],
-                columns,
-            )  # fmt: skip
-            surface_cmd = controlled_pos.copy()
-            surface_cmd[columns] = solution
-        else:
-            surface_cmd, fallback, saturated = self._allocator.solve_scaled(
-                b_all, meas.qbar_psf, m_alloc, lower, upper, previous
+            surface_cmd, fallback, saturated = self._allocate_held(
+                b_all, m_alloc_array, controlled_pos
             )
+        else:
+            surface_cmd, fallback, saturated = self._allocate(b_all, qbar, m_alloc_array)
 
         # hedge from the actuator model, then integrators and references
-        hedge = (m_alloc - b_all @ self._actuators.advance(surface_cmd)).tolist()
-        hedge_t = (hedge[0], hedge[1], hedge[2])
+        achieved = (b_all @ np.array(self._actuators.advance(surface_cmd))).tolist()
+        hedge = (m_alloc[0] - achieved[0], m_alloc[1] - achieved[1], m_alloc[2] - achieved[2])
         if saturated:
-            residual = (m_alloc - b_all @ surface_cmd).tolist()
+            delivered = (b_all @ np.array(surface_cmd)).tolist()
+            residual = (
+                m_alloc[0] - delivered[0],
+                m_alloc[1] - delivered[1],
+                m_alloc[2] - delivered[2],
+            )
         else:
             residual = _ZERO3
-        self._pi.advance(e2, residual, self._config.dt_s)
-        self._references.advance(command, hedge_t, self._config.dt_s)
+        dt_s = self._config.dt_s
+        self._pi.advance(e2, residual, dt_s)
+        references.advance(command, hedge, dt_s)
         if any_held:  # next frame's rate-limit origin stays inside the position limits
-            surface_cmd_next = np.minimum(np.maximum(surface_cmd, self._min_rad), self._max_rad)
-            self._previous_cmd = surface_cmd_next
+            limits = zip(surface_cmd, self._limits, strict=True)
+            self._previous = [min(max(x, lo), hi) for x, (lo, hi, _) in limits]
         else:
-            self._previous_cmd = surface_cmd
+            self._previous = surface_cmd
 
         return ControlOutput(  # positional, in field order: measurably cheaper per frame
-            tuple(surface_cmd.tolist()),  # surface_cmd_rad
+            tuple(surface_cmd),  # surface_cmd_rad
             refs,  # ref_radps
             e2,  # error_radps
-            hedge_t,  # hedge_radps2
+            hedge,  # hedge_radps2
             net_out,  # net_out_radps2
             counts,  # node_count
             saturated,
@@ -449,27 +453,67 @@ class Controller:
             fallback,  # alloc_fallback
         )
 
+    def _allocate(
+        self, b_all: np.ndarray, qbar_psf: float, m_alloc: np.ndarray
+    ) -> tuple[list[float], bool, bool]:
+        """Allocate over every surface: the unconstrained answer when it is within the
+        frame's bounds (:func:`frame_bounds`; see :meth:`Allocator.solve_scaled`),
+        otherwise the QP."""
+        allocator = self._allocator
+        x = allocator.unconstrained(m_alloc, qbar_psf).tolist()
+        for value, previous, (lo, hi, step) in zip(x, self._previous, self._limits, strict=True):
+            below = previous - step
+            above = previous + step
+            if not (
+                value >= (lo if lo >= below else below) and value <= (hi if hi <= above else above)
+            ):
+                break
+        else:
+            return x, False, False
+        previous = np.array(self._previous)
+        lower, upper = frame_bounds(previous, self._min_rad, self._max_rad, self._step_rad)
+        solution, fallback, saturated = allocator.solve(b_all, m_alloc, lower, upper, previous)
+        return solution.tolist(), fallback, saturated
+
+    def _allocate_held(
+        self, b_all: np.ndarray, m_alloc: np.ndarray, controlled_pos: np.ndarray
+    ) -> tuple[list[float], bool, bool]:
+        """Allocate over the available surfaces, the held ones at their measured positions."""
+        previous = np.array(self._previous)
+        lower, upper = frame_bounds(previous, self._min_rad, self._max_rad, self._step_rad)
+        columns = self._free_columns
+        held = self._held
+        demand = m_alloc - b_all[:, held] @ controlled_pos[held]
+        solution, fallback, saturated = self._allocator.solve(
+            b_all[:, columns], demand, lower[columns], upper[columns], previous[columns], columns
+        )
+        surface_cmd = controlled_pos.copy()
+        surface_cmd[columns] = solution
+        return surface_cmd.tolist(), fallback, saturated
+
     # --- helpers -----------------------------------------------------------------------
     def _lyapunov_terms(
         self, e1: list[float], e2: tuple[float, float, float]
-    ) -> tuple[list[float], list[float], list[float]]:
+    ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
         """``e^T P e``, ``B^T P e`` and ``|e|`` per axis for ``e = [e1, e2]``."""
-        v0 = [0.0, 0.0, 0.0]
-        bpe = [0.0, 0.0, 0.0]
-        norm = [0.0, 0.0, 0.0]
-        for a, (p00, p01, p11) in enumerate(self._p_entries):
-            x1 = e1[a]
-            x2 = e2[a]
-            v0[a] = p00 * x1 * x1 + 2.0 * p01 * x1 * x2 + p11 * x2 * x2
-            bpe[a] = p01 * x1 + p11 * x2
-            norm[a] = math.sqrt(x1 * x1 + x2 * x2)
+        (p00, p01, p11), (q00, q01, q11), (r00, r01, r11) = self._p_entries
+        a1, b1, c1 = e1
+        a2, b2, c2 = e2
+        v0 = (
+            p00 * a1 * a1 + 2.0 * p01 * a1 * a2 + p11 * a2 * a2,
+            q00 * b1 * b1 + 2.0 * q01 * b1 * b2 + q11 * b2 * b2,
+            r00 * c1 * c1 + 2.0 * r01 * c1 * c2 + r11 * c2 * c2,
+        )
+        bpe = (p01 * a1 + p11 * a2, q01 * b1 + q11 * b2, r01 * c1 + r11 * c2)
+        sqrt = math.sqrt
+        norm = (sqrt(a1 * a1 + a2 * a2), sqrt(b1 * b1 + b2 * b2), sqrt(c1 * c1 + c2 * c2))
         return v0, bpe, norm
 
     def _start(self, rates: tuple[float, float, float], controlled_pos: np.ndarray) -> None:
         self._references.reset(rates)
         clipped = np.minimum(np.maximum(controlled_pos, self._min_rad), self._max_rad)
         self._actuators.reset(clipped)
-        self._previous_cmd = clipped
+        self._previous = clipped.tolist()
         self._reinit_mask[:] = False
         self._update_held()
         self._started = True
@@ -478,8 +522,8 @@ class Controller:
         mask = self._reinit_mask
         clipped = np.minimum(np.maximum(controlled_pos, self._min_rad), self._max_rad)
         self._actuators.hold(mask, clipped)
-        self._previous_cmd = self._previous_cmd.copy()
-        self._previous_cmd[mask] = clipped[mask]
+        for i in np.flatnonzero(mask).tolist():
+            self._previous[i] = float(clipped[i])
         self._reinit_mask[:] = False
         self._update_held()
 

@@ -17,11 +17,17 @@ been told are unavailable are held at their measured positions.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 
 class ActuatorModel:
     """First-order lag + rate limit + position limit per surface, advanced a frame at a time.
+
+    The state is kept as plain Python floats: with six surfaces, per-element float
+    arithmetic costs about half as much as the numpy calls it replaces, and gives the same
+    numbers (the same IEEE operations in the same order).
 
     Parameters
     ----------
@@ -41,43 +47,63 @@ class ActuatorModel:
     ) -> None:
         self.min_rad = np.asarray(min_rad, dtype=float)
         self.max_rad = np.asarray(max_rad, dtype=float)
-        self._decay = np.exp(-np.asarray(lag_radps, dtype=float) * dt_s)
-        self._step_rad = np.asarray(rate_radps, dtype=float) * dt_s
-        self._neg_step_rad = -self._step_rad
-        self.lag_state_rad = np.zeros(self.min_rad.shape)
-        self.position_rad = np.zeros(self.min_rad.shape)
+        decay = np.exp(-np.asarray(lag_radps, dtype=float) * dt_s)
+        step = np.asarray(rate_radps, dtype=float) * dt_s
+        # (decay, step) per surface, as floats
+        self._coefficients = tuple(zip(decay.tolist(), step.tolist(), strict=True))
+        n = self.min_rad.shape[0]
+        self.lag_state_rad: list[float] = [0.0] * n
+        self.position_rad: list[float] = [0.0] * n
 
     def reset(self, position_rad: np.ndarray) -> None:
         """Set lag state and position to ``position_rad``, clipped to the position limits."""
-        start = np.minimum(np.maximum(position_rad, self.min_rad), self.max_rad)
-        self.lag_state_rad = start.copy()
-        self.position_rad = start.copy()
+        start = np.minimum(np.maximum(position_rad, self.min_rad), self.max_rad).tolist()
+        self.lag_state_rad = list(start)
+        self.position_rad = list(start)
 
     def hold(self, mask: np.ndarray, position_rad: np.ndarray) -> None:
         """Force the surfaces in ``mask`` to ``position_rad`` (held surfaces)."""
-        self.lag_state_rad[mask] = position_rad[mask]
-        self.position_rad[mask] = position_rad[mask]
+        for i in np.flatnonzero(mask).tolist():
+            value = float(position_rad[i])
+            self.lag_state_rad[i] = value
+            self.position_rad[i] = value
 
-    def advance(self, cmd_rad: np.ndarray) -> np.ndarray:
+    def advance(self, cmd_rad: Sequence[float]) -> list[float]:
         """Run one frame with commands ``cmd_rad``; return the mean position over it.
+
+        Parameters
+        ----------
+        cmd_rad : sequence of float
+            Commands, one per surface (a list is fastest; an array is accepted).
 
         Returns
         -------
-        numpy.ndarray
+        list of float
             Expected achieved positions ``delta_hat`` for the frame (rad).
         """
-        start = self.position_rad
-        lag = self.lag_state_rad - cmd_rad
-        lag *= self._decay
-        lag += cmd_rad
-        move = np.minimum(np.maximum(lag - start, self._neg_step_rad), self._step_rad)
-        self.lag_state_rad = lag
-        # commands and the starting state are inside the position limits, and so then is
-        # every lag output and every rate-limited step towards it: no position clip needed
-        self.position_rad = start + move
-        move *= 0.5
-        move += start
-        return move
+        if isinstance(cmd_rad, np.ndarray):
+            cmd_rad = cmd_rad.tolist()
+        lag_state: list[float] = []
+        position: list[float] = []
+        mean: list[float] = []
+        for cmd, lag, start, (decay, step) in zip(
+            cmd_rad, self.lag_state_rad, self.position_rad, self._coefficients, strict=True
+        ):
+            lag = (lag - cmd) * decay + cmd
+            move = lag - start
+            # rate limit (step > 0): the same as min(max(move, -step), step)
+            if move > step:
+                move = step
+            elif move < -step:
+                move = -step
+            lag_state.append(lag)
+            # commands and the starting state are inside the position limits, and so then
+            # is every lag output and every rate-limited step towards it: no position clip
+            position.append(start + move)
+            mean.append(move * 0.5 + start)
+        self.lag_state_rad = lag_state
+        self.position_rad = position
+        return mean
 
 
 def hedge_radps2(

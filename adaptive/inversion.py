@@ -127,6 +127,7 @@ class Inversion:
         inv = np.linalg.inv(inertia)
         self.inertia_inv = inv
         s, b, c = model.wing_area_ft2, model.span_ft, model.chord_ft
+        self._geometry = (s, b, c)
         arm = np.array([s * b, s * c, s * b])
         coefficients = np.array([model.effectiveness[name] for name in columns]).T  # 3 x n
         # I^-1 diag(S b, S c, S b) E: multiply by qbar to get rad/s^2 per rad.
@@ -159,8 +160,7 @@ class Inversion:
         surface_pos_rad: tuple[float, ...],
     ) -> tuple[float, float, float]:
         """Base aerodynamic moments (L, M, N) incl. the measured canard terms (lbf ft)."""
-        m = self.model
-        s, b, c = m.wing_area_ft2, m.span_ft, m.chord_ft
+        s, b, c = self._geometry
         v = max(vtrue_fps, _MIN_SPEED_FPS)
         kb = b / (2.0 * v)
         kc = c / (2.0 * v)

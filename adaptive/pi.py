@@ -115,10 +115,15 @@ class PIChannels:
         dt_s : float
             Frame length.
         """
-        for axis in range(3):
-            error = error_radps[axis]
-            if error * alloc_residual_radps2[axis] < 0.0:
+        integral = self.integral_rad
+        terms = zip(error_radps, alloc_residual_radps2, self.integral_limit_rad, strict=True)
+        for axis, (error, residual, limit) in enumerate(terms):
+            if error * residual < 0.0:
                 continue  # would raise a demand the actuators cannot meet
-            limit = self.integral_limit_rad[axis]
-            value = self.integral_rad[axis] + dt_s * error
-            self.integral_rad[axis] = min(limit, max(-limit, value))
+            value = integral[axis] + dt_s * error
+            # min(limit, max(-limit, value)), without the calls
+            if not value > -limit:
+                value = -limit
+            if not value < limit:
+                value = limit
+            integral[axis] = value

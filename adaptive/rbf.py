@@ -210,6 +210,10 @@ class RBFNetworks:
         self._lin[:, :, d] = _FREE_EXPONENT
         self._lin_flat = self._lin.reshape(a * c, d + 1)  # view
         self._x_aug = np.ones(d + 1)
+        self._exponent = np.zeros((a, c))  # phi buffer of :meth:`_activations`
+        self._exponent_flat = self._exponent.reshape(a * c)  # view
+        self._below = np.zeros((a, c), dtype=bool)  # phi below its threshold
+        self._product = np.zeros((a, c))
         self._ones = np.ones(c)
         self._coefficient = np.zeros((a, 1))
         self._steps_to_prune_check = 0  # streaks grow by at most 1 a step
@@ -264,9 +268,11 @@ class RBFNetworks:
         return np.einsum("ac,ac->a", self._weights, phi)
 
     def _activations(self, x: np.ndarray) -> np.ndarray:
+        """phi of every slot at ``x``, in a buffer that the next call overwrites."""
         x_aug = self._x_aug
         x_aug[: self.input_dim] = x
-        exponent = (self._lin_flat @ x_aug).reshape(self._weights.shape)
+        np.matmul(self._lin_flat, x_aug, out=self._exponent_flat)
+        exponent = self._exponent
         exponent -= self._k * (float(x_aug.dot(x_aug)) - 1.0)
         return np.exp(exponent, out=exponent)
 
@@ -283,8 +289,8 @@ class RBFNetworks:
 
         Parameters
         ----------
-        x : numpy.ndarray
-            Network input (input_dim,).
+        x : sequence of float
+            Network input (input_dim,): an array, a tuple or a list.
         v0 : tuple of float
             ``e^T P e`` per axis.
         bpe : tuple of float
@@ -305,13 +311,22 @@ class RBFNetworks:
         if error_norm is None:
             error_norm = tuple(abs(e) for e in error)
         n_axes = self.n_axes
-        adapt = [n > bound for n in error_norm]
-        grow = [False] * n_axes
-        self.cap_hit = [False] * n_axes
-        if self.self_organizing:
+        cap_hit = [False] * n_axes
+        self.cap_hit = cap_hit
+        rate = self._rate
+        coefficient = self._coefficient  # (n_axes, 1): dt gamma^-1 B^T P e per axis
+        update = False
+        if not self.self_organizing:
+            for a in range(n_axes):
+                if error_norm[a] > bound:
+                    coefficient[a, 0] = rate * bpe[a]
+                    update = True
+                else:
+                    coefficient[a, 0] = 0.0
+        else:
             streak = self._streak
             streak += 1
-            streak *= phi < self._threshold
+            streak *= np.less(phi, self._threshold, out=self._below)
             self._steps_to_prune_check -= 1
             if self._steps_to_prune_check <= 0:
                 longest = int(np.maximum.reduce(streak, axis=None))
@@ -321,33 +336,35 @@ class RBFNetworks:
                 self._steps_to_prune_check = self.prune_steps - longest
             previous_v0 = self._previous_v0
             ready = None
+            center = None
             for a in range(n_axes):
-                if adapt[a] and v0[a] > previous_v0[a]:
+                adapt = error_norm[a] > bound
+                grow = False
+                if adapt and v0[a] > previous_v0[a]:
                     if ready is None:
-                        ready = np.minimum.reduce(streak + self._bonus, axis=1)
-                    if ready[a] < self.add_steps:
-                        continue
-                    if self._count[a] >= self.max_nodes:
-                        self.cap_hit[a] = True
-                    else:
-                        grow[a] = True
-                        slot = self._place(a, x, self.init_weight_gain_1ps * error[a])
-                        phi[a, slot] = 1.0
-                        self.nodes_added[a] += 1
+                        ready = np.minimum.reduce(streak + self._bonus, axis=1).tolist()
+                    if ready[a] >= self.add_steps:
+                        if self._count[a] >= self.max_nodes:
+                            cap_hit[a] = True
+                        else:
+                            grow = True
+                            if center is None:
+                                center = np.array(x, dtype=float)
+                            slot = self._place(a, center, self.init_weight_gain_1ps * error[a])
+                            phi[a, slot] = 1.0
+                            self.nodes_added[a] += 1
+                # no weight update in the axis that grew in this step (Sec. IV.B)
+                if adapt and not grow:
+                    coefficient[a, 0] = rate * bpe[a]
+                    update = True
+                else:
+                    coefficient[a, 0] = 0.0
             self._previous_v0 = v0
-            self._threshold = np.maximum(phi, self._floor)
-        rate = self._rate
-        coefficient = self._coefficient  # (n_axes, 1): dt gamma^-1 B^T P e per axis
-        update = False
-        for a in range(n_axes):
-            if adapt[a] and not grow[a]:
-                coefficient[a, 0] = rate * bpe[a]
-                update = True
-            else:
-                coefficient[a, 0] = 0.0
+            np.maximum(phi, self._floor, out=self._threshold)
+        product = self._product
         if update:
-            self._weights += phi * coefficient
-        self.output = (self._weights * phi) @ self._ones
+            self._weights += np.multiply(phi, coefficient, out=product)
+        self.output = np.multiply(self._weights, phi, out=product) @ self._ones
         return self.output
 
     def _prune(self, prune: np.ndarray, phi: np.ndarray) -> None:

@@ -38,7 +38,8 @@ class FirstOrderReference:
 
     def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
         """Integrate one frame (explicit Euler) with the hedge subtracted."""
-        self.rate_radps += dt_s * (self.accel_radps2(cmd_radps) - hedge_radps2)
+        rate = self.rate_radps
+        self.rate_radps = rate + dt_s * ((cmd_radps - rate) / self.tau_s - hedge_radps2)
 
 
 class SecondOrderReference:
@@ -77,11 +78,11 @@ class SecondOrderReference:
     def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
         """Integrate one frame (explicit Euler) with the hedge subtracted."""
         wn = self.wn_radps
-        jerk = wn * wn * (cmd_radps - self.rate_radps) - 2.0 * self.zeta * wn * (
-            self.model_accel_radps2
-        )
-        self.rate_radps += dt_s * (self.model_accel_radps2 - hedge_radps2)
-        self.model_accel_radps2 += dt_s * jerk
+        rate = self.rate_radps
+        accel = self.model_accel_radps2
+        jerk = wn * wn * (cmd_radps - rate) - 2.0 * self.zeta * wn * accel
+        self.rate_radps = rate + dt_s * (accel - hedge_radps2)
+        self.model_accel_radps2 = accel + dt_s * jerk
 
 
 class ReferenceModels:

@@ -80,6 +80,46 @@ def _telemetry_columns(card: Card) -> tuple[str, ...]:
     return TELEMETRY_COLUMNS + tuple(card.record.extra_signals)
 
 
+class _AbortLimits:
+    """A card's abort limits, checked against the truth values of one frame."""
+
+    __slots__ = ("alpha_min_deg", "alpha_max_deg", "nz_min_g", "nz_max_g", "rate_max_dps",
+                 "rate_max_radps", "alt_min_ft", "alt_max_ft", "vtrue_min_fps")  # fmt: skip
+
+    @classmethod
+    def of(cls, card: Card) -> _AbortLimits:
+        lim = card.abort
+        limits = cls()
+        for name in cls.__slots__:
+            if name != "rate_max_radps":
+                setattr(limits, name, getattr(lim, name))
+        limits.rate_max_radps = math.radians(lim.rate_max_dps)
+        return limits
+
+    def violation(self, truth: list[float]) -> str | None:
+        """Why the state ``truth`` (the loop's truth values, in order) is outside the limits,
+        or None when it is inside."""
+        p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = truth
+        finite = (p, q, r, alpha, beta, phi, theta, alt, vt, nz)
+        # a sum is finite only when every term is: the full check only when it is not
+        if not math.isfinite(sum(finite)) and not all(map(math.isfinite, finite)):
+            return "state is not finite (NaN or infinite)"
+        alpha_deg = math.degrees(alpha)
+        if not self.alpha_min_deg <= alpha_deg <= self.alpha_max_deg:
+            return (f"alpha {alpha_deg:.1f} deg outside "
+                    f"[{self.alpha_min_deg}, {self.alpha_max_deg}]")  # fmt: skip
+        if not self.nz_min_g <= nz <= self.nz_max_g:
+            return f"load factor {nz:.2f} g outside [{self.nz_min_g}, {self.nz_max_g}]"
+        worst = max(abs(p), abs(q), abs(r))
+        if worst > self.rate_max_radps:
+            return f"body rate {math.degrees(worst):.0f} deg/s above {self.rate_max_dps}"
+        if not self.alt_min_ft <= alt <= self.alt_max_ft:
+            return f"altitude {alt:.0f} ft outside [{self.alt_min_ft}, {self.alt_max_ft}]"
+        if vt < self.vtrue_min_fps:
+            return f"airspeed {vt:.0f} ft/s below {self.vtrue_min_fps}"
+        return None
+
+
 class ClosedLoop:
     """A card's aircraft, controller and timeline, advanced one control frame at a time.
 
@@ -119,11 +159,18 @@ class ClosedLoop:
         self.timeline = FaultTimeline(card, self.trim.surface_pos_rad, self.seed)
 
         t_s = card.frame_times_s()
-        self._cmd_radps = np.stack(card.rate_commands_radps(t_s), axis=1)
-        self._stick_norm = np.stack(card.stick_inputs_norm(t_s), axis=1)
+        # per frame: rate commands (p, q, r) and stick inputs (lat, lon, pedal), one row
+        self._pilot_inputs = np.concatenate(
+            [
+                np.stack(card.rate_commands_radps(t_s), axis=1),
+                np.stack(card.stick_inputs_norm(t_s), axis=1),
+            ],
+            axis=1,
+        )
         self.recorder = Recorder(
             _telemetry_columns(card), self.frame_count // self.record_every + 1
         )
+        self._abort_limits = _AbortLimits.of(card)
         self._bind_nodes()
 
     # --- property access ----------------------------------------------------------------
@@ -174,7 +221,9 @@ class ClosedLoop:
                  props.vtrue_fps, props.qbar_psf, props.nz_g)  # fmt: skip
         self._truth_nodes = [node(p) for p in truth]
         self._truth = [n.get_double_value() for n in self._truth_nodes]
-        self._surface_node_pairs = list(zip(self._all_cmd_nodes, self._pos_nodes, strict=True))
+        self._surface_nodes = [
+            n for pair in zip(self._all_cmd_nodes, self._pos_nodes, strict=True) for n in pair
+        ]
         self._extra_nodes = [node(getattr(props, name)) for name in self.card.record.extra_signals]
 
     # --- one frame ----------------------------------------------------------------------
@@ -185,78 +234,65 @@ class ClosedLoop:
             p, q, r = (float(v) for v in rates)
         else:
             k = min(self.frame, self.frame_count - 1)
-            p, q, r = self._cmd_radps[k].tolist()
-            for n, v in zip(self._stick_nodes, self._stick_norm[k].tolist(), strict=True):
-                n.set_double_value(v)
-        for n, v in zip(self._rate_cmd_nodes, (p, q, r), strict=True):
-            n.set_double_value(v)
+            p, q, r, lat, lon, ped = self._pilot_inputs[k].tolist()
+            stick = self._stick_nodes
+            stick[0].set_double_value(lat)
+            stick[1].set_double_value(lon)
+            stick[2].set_double_value(ped)
+        rate = self._rate_cmd_nodes
+        rate[0].set_double_value(p)
+        rate[1].set_double_value(q)
+        rate[2].set_double_value(r)
         return RateCommand(p, q, r)
 
     def _measurements(self) -> Measurements:
         p, q, r, alpha, beta = [n.get_double_value() for n in self._sensor_nodes]
         vt, qbar, mach = [n.get_double_value() for n in self._air_nodes]
-        return Measurements(
-            time_s=self.time_s, p_radps=p, q_radps=q, r_radps=r, alpha_rad=alpha, beta_rad=beta,
-            vtrue_fps=vt, qbar_psf=qbar, mach=mach,
-            surface_pos_rad=tuple([n.get_double_value() for n in self._pos_nodes]),
-        )  # fmt: skip
+        positions = tuple([n.get_double_value() for n in self._pos_nodes])
+        # positional, in field order (time_s, p, q, r, alpha, beta, vtrue, qbar, mach,
+        # surface positions): measurably cheaper than keywords per frame
+        return Measurements(self.time_s, p, q, r, alpha, beta, vt, qbar, mach, positions)
 
     def step_frame(self) -> None:
         """Advance one control frame (no-op once the run is done)."""
-        if self.done:
+        frame = self.frame
+        if self.abort_reason is not None or frame >= self.frame_count:
             return
-        t_s = self.time_s
-        for event in self.timeline.apply(self.frame, t_s, self.sim.set):
+        t_s = frame * self.frame_dt_s
+        for event in self.timeline.apply(frame, t_s, self.sim.set):
             self.events.append((t_s, event.text))
         cmd = self._rate_command()
         out = self.controller.step(self._measurements(), cmd)
         for n, v in zip(self._cmd_nodes, out.surface_cmd_rad, strict=True):
             n.set_double_value(v)
+        ref, error, hedge = out.ref_radps, out.error_radps, out.hedge_radps2
+        net_out, count = out.net_out_radps2, out.node_count
         for a, nodes in enumerate(self._internal_nodes):
-            nodes[0].set_double_value(out.ref_radps[a])
-            nodes[1].set_double_value(out.error_radps[a])
-            nodes[2].set_double_value(out.hedge_radps2[a])
-            nodes[3].set_double_value(out.net_out_radps2[a])
-            nodes[4].set_double_value(float(out.node_count[a]))
-        if self.frame % self.record_every == 0:
+            nodes[0].set_double_value(ref[a])
+            nodes[1].set_double_value(error[a])
+            nodes[2].set_double_value(hedge[a])
+            nodes[3].set_double_value(net_out[a])
+            nodes[4].set_double_value(float(count[a]))
+        if frame % self.record_every == 0:
             self._record(t_s, cmd, out)
         self.sim.step(self.steps_per_frame)
-        self.frame += 1
-        self._truth = [n.get_double_value() for n in self._truth_nodes]
-        self._check_limits()
-
-    def _record(self, t_s: float, cmd: RateCommand, out: ControlOutput) -> None:
-        row = [t_s, *self._truth, cmd.p_radps, cmd.q_radps, cmd.r_radps, *out.ref_radps,
-               *out.error_radps]  # fmt: skip
-        for a in range(3):
-            row += (out.hedge_radps2[a], out.net_out_radps2[a], float(out.node_count[a]))
-        for cmd_node, pos_node in self._surface_node_pairs:
-            row += (cmd_node.get_double_value(), pos_node.get_double_value())
-        row.append(1.0 if out.saturated else 0.0)
-        row += [n.get_double_value() for n in self._extra_nodes]
-        self.recorder.append(row)
-
-    def _check_limits(self) -> None:
-        p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = self._truth
-        lim = self.card.abort
-        reason = None
-        if not all(map(math.isfinite, (p, q, r, alpha, beta, phi, theta, alt, vt, nz))):
-            reason = "state is not finite (NaN or infinite)"
-        elif not lim.alpha_min_deg <= math.degrees(alpha) <= lim.alpha_max_deg:
-            reason = (f"alpha {math.degrees(alpha):.1f} deg outside "
-                      f"[{lim.alpha_min_deg}, {lim.alpha_max_deg}]")  # fmt: skip
-        elif not lim.nz_min_g <= nz <= lim.nz_max_g:
-            reason = f"load factor {nz:.2f} g outside [{lim.nz_min_g}, {lim.nz_max_g}]"
-        elif max(abs(p), abs(q), abs(r)) > math.radians(lim.rate_max_dps):
-            worst = math.degrees(max(abs(p), abs(q), abs(r)))
-            reason = f"body rate {worst:.0f} deg/s above {lim.rate_max_dps}"
-        elif not lim.alt_min_ft <= alt <= lim.alt_max_ft:
-            reason = f"altitude {alt:.0f} ft outside [{lim.alt_min_ft}, {lim.alt_max_ft}]"
-        elif vt < lim.vtrue_min_fps:
-            reason = f"airspeed {vt:.0f} ft/s below {lim.vtrue_min_fps}"
+        self.frame = frame + 1
+        self._truth = truth = [n.get_double_value() for n in self._truth_nodes]
+        reason = self._abort_limits.violation(truth)
         if reason is not None:
             self.abort_reason = reason
             self.events.append((self.time_s, f"ABORTED: {reason}"))
+
+    def _record(self, t_s: float, cmd: RateCommand, out: ControlOutput) -> None:
+        ref, error, hedge = out.ref_radps, out.error_radps, out.hedge_radps2
+        net_out, count = out.net_out_radps2, out.node_count
+        row = [t_s, *self._truth, cmd.p_radps, cmd.q_radps, cmd.r_radps, *ref, *error,
+               hedge[0], net_out[0], float(count[0]), hedge[1], net_out[1], float(count[1]),
+               hedge[2], net_out[2], float(count[2])]  # fmt: skip
+        row += [n.get_double_value() for n in self._surface_nodes]  # cmd, pos per surface
+        row.append(1.0 if out.saturated else 0.0)
+        row += [n.get_double_value() for n in self._extra_nodes]
+        self.recorder.append(row)
 
     def run(self) -> None:
         """Fly the rest of the card."""

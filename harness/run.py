@@ -118,7 +118,7 @@ def run_card(
     progress: bool = False,
     plots: bool = True,
 ) -> RunResult:
-    """Fly a card in-process and judge it.
+    """Fly a card in-process and judge it (``duration_s`` counts the completed frames).
 
     Parameters
     ----------

@@ -157,4 +157,5 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     assert metrics["abort_reason"] == "interrupted (Ctrl-C)"
     tel = read_telemetry(out / "telemetry.parquet")
     assert 0 < len(tel["time_s"]) < 300000
-    assert metrics["duration_s"] == pytest.approx(tel["time_s"][-1] + 0.01)
+    # the frame in flight when Ctrl-C lands is recorded but may not have completed
+    assert tel["time_s"][-1] - 1e-9 <= metrics["duration_s"] <= tel["time_s"][-1] + 0.01 + 1e-9
