@@ -46,12 +46,12 @@ HEADER = (
 
 #: Trim inputs JSBSim's trim moves, and their gain into each surface command (rad per norm).
 TRIM_GAIN_RAD: dict[str, tuple[str, float]] = {
-    "aileron_left": ("fcs/aileron-cmd-norm", 0.35),
-    "aileron_right": ("fcs/aileron-cmd-norm", -0.35),
-    "stab_left": ("fcs/pitch-trim-cmd-norm", -0.3),
-    "stab_right": ("fcs/pitch-trim-cmd-norm", -0.3),
-    "rudder_left": ("fcs/rudder-cmd-norm", -0.5),
-    "rudder_right": ("fcs/rudder-cmd-norm", -0.5),
+    "aileron_left": (P.trim_aileron_norm.path, 0.35),
+    "aileron_right": (P.trim_aileron_norm.path, -0.35),
+    "stab_left": (P.trim_pitch_norm.path, -0.3),
+    "stab_right": (P.trim_pitch_norm.path, -0.3),
+    "rudder_left": (P.trim_rudder_norm.path, -0.5),
+    "rudder_right": (P.trim_rudder_norm.path, -0.5),
 }
 
 #: Which coefficients go to which JSBSim aerodynamic axis, and the reference length.
@@ -78,8 +78,8 @@ def effective_deflection(surface: str) -> str:
 
 #: Base-derivative state multipliers (None: the constant term).
 STATE_OF: dict[str, tuple[str, ...]] = {
-    "a": ("aero/alpha-rad",),
-    "b": ("aero/beta-rad",),
+    "a": (P.alpha_rad.path,),
+    "b": (P.beta_rad.path,),
     "p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
     "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
     "r": ("aero/bi2vel", "velocities/r-aero-rad_sec"),
@@ -225,11 +225,11 @@ def _surface_channel(fcs: ET.Element, t: DerivativeTable, s: str) -> None:
     if s.startswith("canard"):
         table = ET.Element("product")
         tab = _sub(table, "table")
-        _sub(tab, "independentVar", "velocities/mach", lookup="row")
+        _sub(tab, "independentVar", P.mach.path, lookup="row")
         data = "\n".join(f"{_num(m)} {_num(g)}" for m, g in zip(t.canard_mach, t.canard_gain,
                                                                  strict=True))
         _sub(tab, "tableData", "\n" + data + "\n")
-        _sub(table, "property", "aero/alpha-rad")
+        _sub(table, "property", P.alpha_rad.path)
         _function_component(ch, sp.cmd_rad.path, table)
         demand = sp.cmd_rad.path
     else:
@@ -241,10 +241,10 @@ def _surface_channel(fcs: ET.Element, t: DerivativeTable, s: str) -> None:
         _function_component(ch, demand, body)
     flow = ET.Element("product")
     if s.startswith("rudder"):
-        _sub(flow, "property", "aero/beta-rad")
+        _sub(flow, "property", P.beta_rad.path)
         _sub(flow, "value", "1.0")
     else:
-        _sub(flow, "property", "aero/alpha-rad")
+        _sub(flow, "property", P.alpha_rad.path)
         _sub(flow, "value", "-1.0")
     float_rad = f"{base}/float-rad"
     _function_component(ch, float_rad, flow)
@@ -348,7 +348,7 @@ def _aero_prefunctions(aero: ET.Element) -> None:
     for ref, name in DYN_PRESSURE_FACTOR.items():
         fn = _sub(aero, "function", name=name)
         prod = _sub(fn, "product")
-        for prop in ("aero/qbar-psf", "metrics/Sw-sqft", *(() if ref is None else (ref,))):
+        for prop in (P.qbar_psf.path, "metrics/Sw-sqft", *(() if ref is None else (ref,))):
             _sub(prod, "property", prop)
     for s in SURFACES:
         sp = P.surface[s]

@@ -13,7 +13,7 @@ import json
 import time
 from collections.abc import Callable
 
-from harness.sim import Simulation
+from harness.sim import trimmed
 
 #: JSBSim rate of the benchmark (the harness default).
 RATE_HZ = 200.0
@@ -27,9 +27,7 @@ def bare_steps_per_s(seconds: float) -> float:
     seconds : float
         Wall-clock time to measure for (after a short warm-up).
     """
-    sim = Simulation(dt_s=1.0 / RATE_HZ)
-    sim.initialize()
-    sim.trim()
+    sim, _ = trimmed(dt_s=1.0 / RATE_HZ)
     sim.step(200)  # warm-up
     chunk = 1000
     steps = 0

@@ -48,7 +48,7 @@ from harness.baseline import flatten_metrics
 from harness.cli import UserError
 from harness.executors import Pool, RunOutcome, RunSpec, run_specs, workers_for
 from harness.properties import AXES
-from harness.regress import json_clean, write_json
+from harness.record import json_clean, write_json
 from harness.report import (
     esc,
     figure,
@@ -432,9 +432,9 @@ def run_campaign(
         raise UserError(f"--only must be a run index >= 0, got {only}")
     if seed < 0:
         raise UserError(f"--seed must be >= 0, got {seed}")
-    from harness.run import resolve_card_path
+    from harness.cards.loader import find_card
 
-    card_path = resolve_card_path(str(card_path))
+    card_path = find_card(card_path)
     card = load_campaign_card(card_path, overrides)
     if not card.dispersions:
         raise UserError(f"{card_path}: the card declares no dispersions; a campaign would fly "

@@ -216,6 +216,10 @@ rate_cmd_radps: dict[str, Property] = {
 }
 
 # --- engine and autothrottle -----------------------------------------------------------
+#: Inputs JSBSim's own trim moves; the model adds them into the surface commands.
+trim_aileron_norm = Property("fcs/aileron-cmd-norm", "norm", "trim input: roll")
+trim_pitch_norm = Property("fcs/pitch-trim-cmd-norm", "norm", "trim input: pitch")
+trim_rudder_norm = Property("fcs/rudder-cmd-norm", "norm", "trim input: yaw")
 engines_running = Property("propulsion/set-running", "-1/0/n", "-1 starts every engine")
 fuel_freeze = Property("propulsion/fuel_freeze", "bool", "1 freezes fuel burn (fixed mass)")
 throttle_cmd_norm = Property("fcs/throttle-cmd-norm", "norm", "throttle command, engine 0")

@@ -1,4 +1,5 @@
-"""Telemetry recorder: fixed columns, preallocated rows, written as Parquet.
+"""Telemetry recorder (fixed columns, preallocated rows, written as Parquet) and the
+atomic writers of result files.
 
 The recorder keeps one float64 row per recorded frame in a preallocated array and writes
 the rows recorded so far to ``telemetry.parquet``, so a run that stops halfway (abort,
@@ -7,8 +8,11 @@ exception, Ctrl-C) still leaves a readable file.
 
 from __future__ import annotations
 
+import json
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -53,10 +57,6 @@ class Recorder:
         data = self._rows[: self.count]
         return {name: data[:, i].copy() for i, name in enumerate(self.columns)}
 
-    def write(self, path: Path) -> Path:
-        """Write the rows recorded so far to a Parquet file and return its path."""
-        return write_telemetry(path, self.arrays())
-
 
 def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
     """Write named columns to a Parquet file (atomically: temp file, then rename)."""
@@ -75,3 +75,24 @@ def read_telemetry(path: Path) -> dict[str, np.ndarray]:
     """Read a telemetry Parquet file into a mapping of column name to float64 array."""
     table = pq.read_table(Path(path))
     return {name: table.column(name).to_numpy() for name in table.column_names}
+
+
+def json_clean(value: Any) -> Any:
+    """A copy with non-finite floats as None (strict JSON) and tuples as lists."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {str(k): json_clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_clean(v) for v in value]
+    return value
+
+
+def write_json(path: Path, data: Any) -> Path:
+    """Write strict JSON atomically (temp file, then rename); non-finite floats become null."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n",
+                   encoding="utf-8")
+    tmp.replace(path)
+    return path

@@ -33,8 +33,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import json
-import math
 import os
 import re
 import sys
@@ -59,6 +57,7 @@ from harness.baseline import (
 )
 from harness.cli import UserError
 from harness.executors import Pool, RunOutcome, RunSpec, run_specs, workers_for
+from harness.record import write_json
 from harness.report import write_suite_report
 from harness.suite import Suite, SuiteRun, evaluate_claims, resolve_suite
 
@@ -170,25 +169,6 @@ def _record(run: SuiteRun, outcome: RunOutcome, out_dir: Path) -> dict[str, Any]
         "wall_time_s": outcome.wall_time_s,
         "metrics": metrics,
     }
-
-
-def json_clean(value: Any) -> Any:
-    """A copy with non-finite floats as None (strict JSON) and tuples as lists."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Mapping):
-        return {str(k): json_clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_clean(v) for v in value]
-    return value
-
-
-def write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (temp file, then rename)."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n",
-                   encoding="utf-8")
-    tmp.replace(path)
 
 
 def _baseline_section(comparison: Comparison | None, created_utc: str) -> dict[str, Any] | None:

@@ -14,10 +14,10 @@ and a metrics file that says how it ended.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 import traceback
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,20 +30,20 @@ from harness.cards import (
     apply_overrides,
     criterion_windows_s,
     evaluate_criteria,
+    find_card,
     load_card,
+    max_abs_error_dps,
     parse_set_options,
-    shipped_cards,
-    window_mask,
+    time_saturated_s,
 )
 from harness.cli import UserError
 from harness.loop import ClosedLoop, ConfigError, controller_config
+from harness.onboard import onboard_model
 from harness.properties import AXES
-from harness.record import TELEMETRY_FILE, write_telemetry
+from harness.record import TELEMETRY_FILE, write_json, write_telemetry
 
 METRICS_FILE = "metrics.json"
 CARD_FILE = "card.yaml"
-
-_RATE_OF_AXIS = {"roll": "p", "pitch": "q", "yaw": "r"}
 
 
 @dataclass(frozen=True)
@@ -58,45 +58,37 @@ class RunResult:
     out_dir: Path | None
 
 
-def resolve_card_path(name: str) -> Path:
-    """A card file path, or the shipped card of that name (file stem)."""
-    path = Path(name)
-    if path.exists():
-        return path
-    shipped = shipped_cards()
-    if name in shipped:
-        return shipped[name]
-    raise UserError(f"{name}: no such card file, and no shipped card of that name")
-
-
 def summary_metrics(
-    card: Card, tel: dict[str, np.ndarray], windows: dict[str, tuple[float, float]]
+    card: Card, tel: Mapping[str, np.ndarray], windows: Mapping[str, tuple[float, float]]
 ) -> dict[str, Any]:
-    """Per-window tracking errors, node counts and saturation time of recorded telemetry."""
-    t = tel["time_s"]
-    max_error: dict[str, dict[str, float | None]] = {}
-    for name, (start_s, end_s) in criterion_windows_s(card, windows).items():
-        mask = window_mask(t, start_s, end_s)
-        max_error[name] = {
-            axis: (
-                float(np.rad2deg(np.max(np.abs(tel[f"{_RATE_OF_AXIS[axis]}_err_radps"][mask]))))
-                if mask.any()
-                else None
-            )
-            for axis in AXES
+    """Per-window tracking errors, node counts and saturation time of recorded telemetry.
+
+    Parameters
+    ----------
+    card : Card
+        The card flown.
+    tel : mapping of str to numpy.ndarray
+        Recorded telemetry (at least one row).
+    windows : mapping of str to tuple of (float, float)
+        Fault windows as applied, by timeline id.
+    """
+    max_error = {
+        name: {
+            axis: _finite_or_none(max_abs_error_dps(tel, axis, start_s, end_s)) for axis in AXES
         }
+        for name, (start_s, end_s) in criterion_windows_s(card, windows).items()
+    }
     nodes = {
         axis: {
-            "max": int(np.max(tel[f"{axis}_node_count"])) if len(t) else 0,
-            "final": int(tel[f"{axis}_node_count"][-1]) if len(t) else 0,
+            "max": int(np.max(tel[f"{axis}_node_count"])),
+            "final": int(tel[f"{axis}_node_count"][-1]),
         }
         for axis in AXES
     }
-    record_dt_s = 1.0 / card.record_rate_hz
     return {
         "max_error_dps": max_error,
         "node_count": nodes,
-        "time_saturated_s": float(np.sum(tel["alloc_saturated"]) * record_dt_s),
+        "time_saturated_s": time_saturated_s(card, tel),
     }
 
 
@@ -108,6 +100,151 @@ def _verdict(abort_reason: str | None, criteria: list[dict[str, Any]]) -> str:
 
 def _finite_or_none(value: float) -> float | None:
     return value if math.isfinite(value) else None
+
+
+def _metrics(
+    card: str,
+    controller: str | None,
+    seed: int | None,
+    abort_reason: str | None,
+    criteria: list[dict[str, Any]],
+    summary: dict[str, Any],
+    flown_s: float,
+    wall_s: float,
+    extra: Mapping[str, Any],
+) -> dict[str, Any]:
+    return {
+        "card": card,
+        "controller": controller,
+        "seed": seed,
+        "verdict": _verdict(abort_reason, criteria),
+        "abort_reason": abort_reason,
+        "criteria": criteria,
+        **summary,
+        "duration_s": flown_s,
+        "wall_time_s": wall_s,
+        "realtime_factor": flown_s / wall_s if wall_s > 0 else None,
+        **extra,
+    }
+
+
+_NO_SUMMARY: dict[str, Any] = {"max_error_dps": {}, "node_count": {}, "time_saturated_s": 0.0}
+
+
+def judge(
+    card: Card,
+    tel: Mapping[str, np.ndarray],
+    *,
+    seed: int,
+    abort_reason: str | None,
+    flown_s: float,
+    wall_s: float,
+    **extra: Any,
+) -> dict[str, Any]:
+    """The ``metrics.json`` of a flight: criteria, verdict and summary metrics.
+
+    Used by ``harness run`` and ``harness fly`` alike, so one card gives one kind of verdict
+    file however it was flown.
+
+    Parameters
+    ----------
+    card : Card
+        The card flown.
+    tel : mapping of str to numpy.ndarray
+        Recorded telemetry (may be empty).
+    seed : int
+        Run seed.
+    abort_reason : str or None
+        Why the run ended early, if it did.
+    flown_s, wall_s : float
+        Simulated and wall-clock duration.
+    **extra
+        More fields for the metrics (``trim``, ``events``, ``mavlink``, ...).
+    """
+    windows = card.timeline_windows_s()
+    if len(tel.get("time_s", ())):
+        criteria = [vars(c) for c in evaluate_criteria(card, tel, windows)]
+        summary = summary_metrics(card, tel, windows)
+    else:
+        criteria, summary = [], dict(_NO_SUMMARY)
+    for c in criteria:
+        c["value"] = _finite_or_none(float(c["value"]))
+        c["passed"] = bool(c["passed"])
+    return _metrics(
+        card.name, card.controller.mode, seed, abort_reason, criteria, summary, flown_s, wall_s,
+        extra,
+    )  # fmt: skip
+
+
+class OutputFolderError(UserError):
+    """The output folder cannot be created or written."""
+
+
+def prepare_out_dir(out_dir: Path) -> Path:
+    """Create the output folder before anything is flown.
+
+    Raises
+    ------
+    OutputFolderError
+        When the folder cannot be created (a file in the way, no permission).
+    """
+    out_dir = Path(out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputFolderError(f"{out_dir}: cannot create the output folder: {exc}") from None
+    return out_dir
+
+
+def write_outputs(
+    out_dir: Path,
+    card: Card,
+    tel: Mapping[str, np.ndarray] | None,
+    metrics: Mapping[str, Any],
+    *,
+    plots: bool = True,
+    title: str | None = None,
+    error_text: str | None = None,
+) -> None:
+    """Write a flight's files: telemetry, the card as flown, metrics, plots.
+
+    Telemetry comes first and metrics after it, so a reader that finds ``metrics.json``
+    finds the telemetry it describes.
+
+    Parameters
+    ----------
+    out_dir : Path
+        Output folder (created if needed).
+    card : Card
+        The card as flown.
+    tel : mapping of str to numpy.ndarray or None
+        Recorded telemetry; None when nothing was flown.
+    metrics : mapping
+        What :func:`judge` returned.
+    plots : bool
+        Write the PNG plots.
+    title : str, optional
+        Plot title (default: card name and controller).
+    error_text : str, optional
+        A traceback to keep as ``error.txt``.
+    """
+    out_dir = prepare_out_dir(out_dir)
+    if tel is not None:
+        write_telemetry(out_dir / TELEMETRY_FILE, tel)
+    card_yaml = card.model_dump(mode="json", by_alias=True, exclude_defaults=True)
+    (out_dir / CARD_FILE).write_text(yaml.safe_dump(card_yaml, sort_keys=False))
+    if error_text is not None:
+        (out_dir / "error.txt").write_text(error_text)
+    write_json(out_dir / METRICS_FILE, metrics)
+    if plots and tel is not None and len(tel.get("time_s", ())):
+        from harness.plots import write_run_plots
+
+        limits = {
+            name: (math.degrees(lim.min_rad), math.degrees(lim.max_rad))
+            for name, lim in onboard_model().limits.items()
+        }
+        title = title or f"{card.name} ({card.controller.mode})"
+        write_run_plots(out_dir, tel, limits, card.timeline_windows_s(), title)
 
 
 def run_card(
@@ -136,12 +273,15 @@ def run_card(
     Raises
     ------
     UserError
-        When the card asks for a controller setting that does not exist (nothing is run).
+        When the card asks for a controller setting that does not exist, or the output
+        folder cannot be created (nothing is run).
     """
     try:
         controller_config(card)
     except ConfigError as exc:
         raise UserError(f"{card.name}: {exc}") from None
+    if out_dir is not None:
+        prepare_out_dir(out_dir)
     run_seed = card.seed if seed is None else seed
     started = time.perf_counter()
     loop: ClosedLoop | None = None
@@ -159,31 +299,17 @@ def run_card(
     wall_s = time.perf_counter() - started
 
     tel = loop.recorder.arrays() if loop is not None else {}
-    flown_s = loop.time_s if loop is not None else 0.0
-    windows = card.timeline_windows_s()
-    if tel and len(tel["time_s"]):
-        criteria = [vars(c) for c in evaluate_criteria(card, tel, windows)]
-        summary = summary_metrics(card, tel, windows)
-    else:
-        criteria, summary = [], {"max_error_dps": {}, "node_count": {}, "time_saturated_s": 0.0}
-    for c in criteria:
-        c["value"] = _finite_or_none(float(c["value"]))
-    metrics: dict[str, Any] = {
-        "card": card.name,
-        "controller": card.controller.mode,
-        "seed": run_seed,
-        "verdict": _verdict(abort_reason, criteria),
-        "abort_reason": abort_reason,
-        "criteria": criteria,
-        **summary,
-        "duration_s": flown_s,
-        "wall_time_s": wall_s,
-        "realtime_factor": flown_s / wall_s if wall_s > 0 else None,
-        "trim": _trim_summary(loop),
-        "events": [{"time_s": t, "text": text} for t, text in (loop.events if loop else [])],
-    }
+    metrics = judge(
+        card, tel, seed=run_seed, abort_reason=abort_reason,
+        flown_s=loop.time_s if loop is not None else 0.0, wall_s=wall_s,
+        trim=_trim_summary(loop),
+        events=[{"time_s": t, "text": text} for t, text in (loop.events if loop else [])],
+    )  # fmt: skip
     if out_dir is not None:
-        _write_outputs(Path(out_dir), card, loop, tel, metrics, error_text, plots)
+        write_outputs(
+            out_dir, card, tel if loop is not None else None, metrics, plots=plots,
+            error_text=error_text,
+        )  # fmt: skip
     return RunResult(
         card=card.name,
         controller=card.controller.mode,
@@ -222,39 +348,6 @@ def _fly(loop: ClosedLoop, progress: bool) -> None:
             bar.update(task, completed=loop.frame, t=loop.time_s)
 
 
-def _write_outputs(
-    out_dir: Path,
-    card: Card,
-    loop: ClosedLoop | None,
-    tel: dict[str, np.ndarray],
-    metrics: dict[str, Any],
-    error_text: str | None,
-    plots: bool,
-) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if loop is not None:
-        write_telemetry(out_dir / TELEMETRY_FILE, tel)
-    (out_dir / CARD_FILE).write_text(
-        yaml.safe_dump(
-            card.model_dump(mode="json", by_alias=True, exclude_defaults=True), sort_keys=False
-        )
-    )
-    if error_text is not None:
-        (out_dir / "error.txt").write_text(error_text)
-    tmp = out_dir / (METRICS_FILE + ".part")
-    tmp.write_text(json.dumps(metrics, indent=2) + "\n")
-    tmp.replace(out_dir / METRICS_FILE)
-    if plots and loop is not None and tel:
-        from harness.plots import write_run_plots
-
-        limits = {
-            name: (math.degrees(lim.min_rad), math.degrees(lim.max_rad))
-            for name, lim in loop.model.limits.items()
-        }
-        title = f"{card.name} ({card.controller.mode})"
-        write_run_plots(out_dir, tel, limits, card.timeline_windows_s(), title)
-
-
 def run_card_file(
     card_path: str,
     out_dir: str | None,
@@ -278,24 +371,21 @@ def run_card_file(
             card = apply_overrides(card, overrides, source=str(card_path))
         result = run_card(card, seed=seed, out_dir=Path(out_dir) if out_dir else None, plots=plots)
         return result.metrics
+    except OutputFolderError as exc:  # the worker cannot deliver: an error, not bad input
+        reason = f"crash: {exc}"
     except UserError as exc:
         reason = f"bad input: {exc}"
     except Exception as exc:
         reason = f"crash: {type(exc).__name__}: {exc}"
-    return {
-        "card": Path(card_path).stem,
-        "controller": None,
-        "seed": seed,
-        "verdict": "ABORTED",
-        "abort_reason": reason,
-        "criteria": [],
-        "max_error_dps": {},
-        "node_count": {},
-        "time_saturated_s": 0.0,
-        "duration_s": 0.0,
-        "wall_time_s": 0.0,
-        "realtime_factor": None,
-    }
+    metrics = _metrics(
+        Path(card_path).stem, None, seed, reason, [], dict(_NO_SUMMARY), 0.0, 0.0, {}
+    )
+    if out_dir:
+        try:
+            write_json(prepare_out_dir(Path(out_dir)) / METRICS_FILE, metrics)
+        except (UserError, OSError):
+            pass  # the folder itself is the problem: the metrics still go back to the caller
+    return metrics
 
 
 # --- command line ----------------------------------------------------------------------
@@ -314,7 +404,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run ``harness run``: exit 0 PASS, 1 FAIL or ABORTED, 2 bad input."""
-    path = resolve_card_path(args.card)
+    path = find_card(args.card)
     card = load_card(path)  # a CardError is a UserError: one line, exit 2
     if args.overrides:
         card = apply_overrides(card, parse_set_options(args.overrides), source=str(path))

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import math
 import os
 import sys
 from collections.abc import Iterator
@@ -219,8 +218,3 @@ def trimmed(*, dt_s: float = 1 / 200, seed: int = 0, alt_ft: float = 25000.0,
     sim = Simulation(dt_s=dt_s, seed=seed)
     sim.initialize(alt_ft=alt_ft, mach=mach)
     return sim, sim.trim()
-
-
-def deg(x_rad: float) -> float:
-    """Radians to degrees (for reports)."""
-    return math.degrees(x_rad)

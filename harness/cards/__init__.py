@@ -14,12 +14,15 @@ from harness.cards.criteria import (
     CriterionResult,
     criterion_windows_s,
     evaluate_criteria,
+    max_abs_error_dps,
     resolve_window_s,
+    time_saturated_s,
     window_mask,
 )
 from harness.cards.errors import CardError
 from harness.cards.loader import (
     apply_overrides,
+    find_card,
     load_card,
     parse_card,
     parse_set_options,
@@ -136,6 +139,9 @@ __all__ = [
     "card_signal_name",
     "criterion_windows_s",
     "evaluate_criteria",
+    "find_card",
+    "max_abs_error_dps",
+    "time_saturated_s",
     "load_card",
     "parse_card",
     "parse_set_options",

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from harness.cards.errors import CardError
-from harness.cards.loader import apply_overrides, load_card, parse_set_options
+from harness.cards.loader import apply_overrides, load_card, parse_set_options, shipped_cards
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -35,10 +35,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def _expand(paths: list[str]) -> list[Path]:
+    """Card files named: files, folders of cards, or names of shipped cards."""
+    shipped = shipped_cards()
     expanded: list[Path] = []
     for name in paths:
         path = Path(name)
-        expanded.extend(sorted(path.glob("*.yaml")) if path.is_dir() else [path])
+        if path.is_dir():
+            expanded.extend(sorted(path.glob("*.yaml")))
+        else:
+            expanded.append(shipped[name] if not path.exists() and name in shipped else path)
     return expanded
 
 

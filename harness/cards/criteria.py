@@ -71,6 +71,29 @@ def _sample_period_s(time_s: np.ndarray, fallback_s: float) -> float:
     return float(np.median(np.diff(time_s))) if time_s.size >= 2 else fallback_s
 
 
+def max_abs_error_dps(
+    telemetry: Mapping[str, np.ndarray], axis: str, start_s: float, end_s: float
+) -> float:
+    """Largest |tracking error| of one axis in [start_s, end_s], deg/s (nan if no sample)."""
+    time_s = _column(telemetry, "time_s")
+    err_dps = np.rad2deg(_column(telemetry, _AXIS_ERROR_COLUMN[axis]))
+    return _max_abs(err_dps[window_mask(time_s, start_s, end_s)])
+
+
+def time_saturated_s(
+    card: Card,
+    telemetry: Mapping[str, np.ndarray],
+    start_s: float = 0.0,
+    end_s: float = float("inf"),
+) -> float:
+    """Time the allocation was saturated in [start_s, end_s], s (nan if no sample)."""
+    time_s = _column(telemetry, "time_s")
+    mask = window_mask(time_s, start_s, end_s)
+    saturated = _column(telemetry, "alloc_saturated")[mask] >= 0.5
+    period_s = _sample_period_s(time_s, 1.0 / card.record_rate_hz)
+    return float(np.count_nonzero(saturated)) * period_s if mask.any() else float("nan")
+
+
 def _evaluate_one(
     crit: Criterion,
     card: Card,
@@ -79,13 +102,13 @@ def _evaluate_one(
     end_s: float,
 ) -> CriterionResult:
     time_s = _column(telemetry, "time_s")
-    if isinstance(crit, MaxAbsError | RmsError):
+    if isinstance(crit, MaxAbsError):
+        value = max_abs_error_dps(telemetry, crit.axis, start_s, end_s)
+        return _result(crit.name, value, crit.limit_dps, "deg/s")
+    if isinstance(crit, RmsError):
         err_dps = np.rad2deg(_column(telemetry, _AXIS_ERROR_COLUMN[crit.axis]))
         inside = err_dps[window_mask(time_s, start_s, end_s)]
-        if isinstance(crit, MaxAbsError):
-            value = _max_abs(inside)
-        else:
-            value = float(np.sqrt(np.mean(inside**2))) if inside.size else float("nan")
+        value = float(np.sqrt(np.mean(inside**2))) if inside.size else float("nan")
         return _result(crit.name, value, crit.limit_dps, "deg/s")
     if isinstance(crit, Bound):
         column, scale, unit = signal_column(crit.signal, telemetry.keys())
@@ -101,10 +124,7 @@ def _evaluate_one(
         value = float(np.max(inside)) if inside.size else float("nan")
         return _result(crit.name, value, float(crit.limit), "nodes")
     if isinstance(crit, MaxTimeSaturated):
-        mask = window_mask(time_s, start_s, end_s)
-        saturated = _column(telemetry, "alloc_saturated")[mask] >= 0.5
-        period_s = _sample_period_s(time_s, 1.0 / card.record_rate_hz)
-        value = float(np.count_nonzero(saturated)) * period_s if mask.any() else float("nan")
+        value = time_saturated_s(card, telemetry, start_s, end_s)
         return _result(crit.name, value, crit.limit_s, "s")
     raise TypeError(f"unknown criterion {crit!r}")  # pragma: no cover - schema is closed
 

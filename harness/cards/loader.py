@@ -186,3 +186,20 @@ def shipped_cards_dir() -> Path:
 def shipped_cards() -> dict[str, Path]:
     """Shipped cards by file stem, e.g. ``"roll_doublet_stab_lock"``."""
     return {p.stem: p for p in sorted(shipped_cards_dir().glob("*.yaml"))}
+
+
+def find_card(name: str | Path) -> Path:
+    """A card file: the path itself when it exists, else the shipped card of that name.
+
+    Raises
+    ------
+    CardError
+        When there is neither such a file nor a shipped card of that name.
+    """
+    path = Path(name)
+    if path.exists():
+        return path
+    shipped = shipped_cards()
+    if str(name) in shipped:
+        return shipped[str(name)]
+    raise CardError(str(name), [("", "no such card file, and no shipped card of that name")])

@@ -36,7 +36,6 @@ whose recorded rate command differs from the one sent.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -44,10 +43,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from pymavlink.dialects.v20 import common as mavlink2
 
-from harness.cards import Card, CardError, evaluate_criteria, load_card, shipped_cards
+from harness.cards import Card, CardError, find_card, load_card, shipped_cards
 from harness.cards.schema import TELEMETRY_COLUMNS, signal_column
 from harness.cli import UserError
 from harness.properties import AXES, GYROS, SURFACES
@@ -417,38 +415,15 @@ def _default_config() -> Any:
 
 
 def build_metrics(card: Card, driver: CardDriver, seed: int, wall_s: float) -> dict[str, Any]:
-    """``metrics.json`` content, the fields of ``harness run``."""
-    from harness.run import summary_metrics
+    """``metrics.json`` content: the fields of ``harness run`` plus ``mavlink`` diagnostics."""
+    from harness.run import judge
 
     tel = driver.telemetry()
-    windows = card.timeline_windows_s()
-    abort = driver.log.abort_reason
-    if len(tel["time_s"]):
-        criteria = [vars(c) for c in evaluate_criteria(card, tel, windows)]
-        summary = summary_metrics(card, tel, windows)
-    else:
-        criteria, summary = [], {"max_error_dps": {}, "node_count": {}, "time_saturated_s": 0.0}
-    for c in criteria:
-        c["value"] = c["value"] if math.isfinite(c["value"]) else None
-        c["passed"] = bool(c["passed"])
-    if abort is not None:
-        verdict = "ABORTED"
-    else:
-        verdict = "PASS" if all(c["passed"] for c in criteria) else "FAIL"
     flown_s = float(tel["time_s"][-1] + driver.dt_s) if len(tel["time_s"]) else 0.0
-    return {
-        "card": card.name,
-        "controller": card.controller.mode,
-        "seed": seed,
-        "verdict": verdict,
-        "abort_reason": abort,
-        "criteria": criteria,
-        **summary,
-        "duration_s": flown_s,
-        "wall_time_s": wall_s,
-        "realtime_factor": flown_s / wall_s if wall_s > 0 else None,
-        "mavlink": driver.diagnostics(),
-    }
+    return judge(
+        card, tel, seed=seed, abort_reason=driver.log.abort_reason, flown_s=flown_s,
+        wall_s=wall_s, mavlink=driver.diagnostics(),
+    )  # fmt: skip
 
 
 def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
@@ -467,10 +442,10 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
     UserError
         When the vehicle cannot be reached or refuses to set the card up.
     """
-    from harness.record import TELEMETRY_FILE, write_telemetry
-    from harness.run import CARD_FILE, METRICS_FILE
+    from harness.run import prepare_out_dir, write_outputs
 
     check_flyable(card)
+    prepare_out_dir(out_dir)
     run_seed = card.seed if seed is None else seed
     try:
         station = GroundStation(url, key=key, tlog=str(tlog) if tlog else None)
@@ -493,34 +468,16 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
     finally:
         station.close()
     metrics = build_metrics(card, driver, run_seed, wall_s)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tel = driver.telemetry()
-    write_telemetry(out_dir / TELEMETRY_FILE, tel)
-    (out_dir / CARD_FILE).write_text(yaml.safe_dump(
-        card.model_dump(mode="json", by_alias=True, exclude_defaults=True), sort_keys=False))
-    tmp = out_dir / (METRICS_FILE + ".part")
-    tmp.write_text(json.dumps(metrics, indent=2) + "\n")
-    tmp.replace(out_dir / METRICS_FILE)
-    if plots and len(tel["time_s"]):
-        from harness.onboard import onboard_model
-        from harness.plots import write_run_plots
-
-        limits = {name: (math.degrees(lim.min_rad), math.degrees(lim.max_rad))
-                  for name, lim in onboard_model().limits.items()}
-        write_run_plots(out_dir, tel, limits, card.timeline_windows_s(),
-                        f"{card.name} ({card.controller.mode}, over MAVLink)")
+    write_outputs(
+        out_dir, card, driver.telemetry(), metrics, plots=plots,
+        title=f"{card.name} ({card.controller.mode}, over MAVLink)",
+    )  # fmt: skip
     return metrics
 
 
 def main(args: argparse.Namespace) -> int:
     """Run ``harness fly``."""
-    from harness.run import resolve_card_path
-
-    try:
-        card = load_card(resolve_card_path(args.card))
-    except CardError as exc:
-        raise UserError(str(exc)) from None
+    card = load_card(find_card(args.card))  # a CardError is a UserError
     key = None
     if args.signing_key is not None:
         from .links import load_signing_key

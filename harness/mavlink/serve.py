@@ -88,16 +88,9 @@ def _endpoints(args: argparse.Namespace) -> list[Endpoint]:
 
 
 def _load_card(name: str | None):
-    from harness.cards import CardError, load_card
+    from harness.cards import find_card, load_card
 
-    if name is None:
-        return None
-    from harness.run import resolve_card_path
-
-    try:
-        return load_card(resolve_card_path(name))
-    except CardError as exc:
-        raise UserError(str(exc)) from None
+    return None if name is None else load_card(find_card(name))  # CardError is a UserError
 
 
 def list_cards() -> list[str]:

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import pytest
 
-from harness.sim import Simulation, TrimResult
+from harness.sim import Simulation, TrimResult, trimmed
 
 
 @pytest.fixture
@@ -14,8 +14,6 @@ def trimmed_sim() -> Callable[..., tuple[Simulation, TrimResult]]:
     """Factory of new trimmed simulations (25,000 ft, Mach 0.9)."""
 
     def make(*, seed: int = 0) -> tuple[Simulation, TrimResult]:
-        sim = Simulation(seed=seed)
-        sim.initialize()
-        return sim, sim.trim()
+        return trimmed(seed=seed)
 
     return make

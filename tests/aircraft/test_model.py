@@ -40,7 +40,7 @@ def test_trim_is_level_flight_at_the_design_point(trimmed_sim) -> None:
     # trim folded into the commands and trim-rad, JSBSim's trim inputs zeroed
     assert sim.get(stab.cmd_rad) == pytest.approx(trim.stab_rad)
     assert sim.get(stab.trim_rad) == pytest.approx(trim.stab_rad)
-    assert sim.get("fcs/pitch-trim-cmd-norm") == 0.0
+    assert sim.get(P.trim_pitch_norm) == 0.0
     sim.step(1000)  # 5 s: stays trimmed with the autothrottle engaged
     assert sim.get(P.alt_ft) == pytest.approx(25000.0, abs=5.0)
     assert abs(sim.get(P.q_radps)) < 1e-3

@@ -133,6 +133,9 @@ def test_cli_exit_codes(tmp_path: Path, capsys) -> None:
     assert "duration_s" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "bad").exists()
     assert main(["run", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "x")]) == 2
+    (tmp_path / "a_file").write_text("in the way")
+    assert main(["run", str(card_path), "--out", str(tmp_path / "a_file" / "out")]) == 2
+    assert "cannot create the output folder" in capsys.readouterr().err
     assert main(["run", str(card_path), "--out", str(tmp_path / "p"),
                  "--set", "controller.params.no_such_gain=1"]) == 2  # fmt: skip
     assert not (tmp_path / "p").exists()
