@@ -2,11 +2,12 @@
 self-organizing RBF network per axis. numpy, scipy and qpsolvers only: no I/O, no JSBSim.
 
 Public API: :class:`Controller`, :class:`ControllerConfig` (mode ``"di"``, ``"di+rbf"`` or
-``"di+sorbfn"``) and the frame dataclasses :class:`Measurements`, :class:`RateCommand`,
-:class:`ControlOutput`, :class:`OnboardModel`, :class:`SurfaceLimits`.
+``"di+sorbfn"``, :data:`MODES`), :func:`validate_config` and the frame dataclasses
+:class:`Measurements`, :class:`RateCommand`, :class:`ControlOutput`, :class:`OnboardModel`,
+:class:`SurfaceLimits`.
 """
 
-from adaptive.controller import MODES, Controller, ControllerConfig
+from adaptive.controller import MODES, Controller, ControllerConfig, validate_config
 from adaptive.types import (
     AXES,
     CONTROLLED_SURFACES,
@@ -32,4 +33,5 @@ __all__ = [
     "RateCommand",
     "SurfaceLimits",
     "derivative_keys",
+    "validate_config",
 ]

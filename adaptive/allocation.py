@@ -15,9 +15,10 @@ the position limits and the per-frame rate limits around the previous command
 
 Solvers: daqp is called through its own Python API by default (about 4 us a solve, against
 about 13 us through ``qpsolvers.solve_qp``); any solver qpsolvers knows can be selected.
-For the full surface set :meth:`Allocator.solve_scaled` first evaluates the exact
-unconstrained minimiser from a precomputed eigen-decomposition (about 4 us, no solver
-call); when it is within the bounds it *is* the QP's solution, otherwise the QP is solved.
+For the full surface set :meth:`Allocator.solve_scaled` (what the controller calls when no
+surface is held) first evaluates the exact unconstrained minimiser from a precomputed
+eigen-decomposition (about 4 us, no solver call); when it is within the frame's bounds it
+*is* the QP's solution, otherwise the QP is solved.
 
 Fallback, never an exception: if the solver fails or reports anything but a solution, the
 answer is the weighted pseudo-inverse solution clipped to the bounds; if even that cannot be
@@ -135,10 +136,16 @@ class Allocator:
                 )
             self._solve_qp = qpsolvers.solve_qp
         self._empty: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.fallback_count = 0
 
-    def prepare_unconstrained(self, b_per_unit: np.ndarray) -> None:
-        """Precompute the exact unconstrained answer for ``B = scale * b_per_unit``.
+    def prepare_unconstrained(
+        self,
+        b_per_unit: np.ndarray,
+        min_rad: np.ndarray,
+        max_rad: np.ndarray,
+        step_rad: np.ndarray,
+    ) -> None:
+        """Prepare :meth:`solve_scaled`: the exact unconstrained answer for
+        ``B = scale * b_per_unit`` and the limits of the frame bounds (:func:`frame_bounds`).
 
         With ``H = scale^2 H0 + R`` (``H0 = B0^T B0``, ``R = lambda W^2``) and the
         eigen-decomposition ``R^-1/2 H0 R^-1/2 = V diag(l) V^T``, the unconstrained
@@ -151,6 +158,10 @@ class Allocator:
         ----------
         b_per_unit : numpy.ndarray
             3 x n effectiveness per unit scale (per psf of dynamic pressure), all columns.
+        min_rad, max_rad : numpy.ndarray
+            Position limits of the n columns.
+        step_rad : numpy.ndarray
+            Largest change of each column in one frame (rate limit times frame length).
         """
         b0 = np.asarray(b_per_unit, dtype=float)
         r_inv_sqrt = 1.0 / np.sqrt(self._regularization)
@@ -162,29 +173,65 @@ class Allocator:
         self._factors = np.zeros(len(self._modes))
         self._lift = r_inv_sqrt[:, None] * vectors  # n x k
         self._project = (vectors.T * r_inv_sqrt[None, :]) @ b0.T  # k x 3
-        self._b_per_unit = b0
+        self._min_rad = np.asarray(min_rad, dtype=float)
+        self._max_rad = np.asarray(max_rad, dtype=float)
+        self._step_rad = np.asarray(step_rad, dtype=float)
+        # (min, max, step) per column as floats: the bounds check costs less than numpy calls
+        self._frame_limits = tuple(
+            zip(
+                self._min_rad.tolist(),
+                self._max_rad.tolist(),
+                self._step_rad.tolist(),
+                strict=True,
+            )
+        )
 
     def solve_scaled(
         self,
         b_matrix: np.ndarray,
         scale: float,
         moment_radps2: np.ndarray,
-        lower_rad: np.ndarray,
-        upper_rad: np.ndarray,
-        hold_rad: np.ndarray,
-    ) -> tuple[np.ndarray, bool, bool]:
-        """:meth:`solve` for all columns, ``b_matrix = scale * b_per_unit``, fast when the
-        unconstrained answer is within the bounds (see :meth:`prepare_unconstrained`).
+        previous_rad: list[float],
+    ) -> tuple[list[float], bool, bool]:
+        """:meth:`solve` for all columns within the frame bounds around ``previous_rad``,
+        ``b_matrix = scale * b_per_unit``; fast when the unconstrained answer is within
+        them (see :meth:`prepare_unconstrained`).
+
+        Parameters
+        ----------
+        b_matrix : numpy.ndarray
+            3 x n effectiveness, ``scale`` times the prepared ``b_per_unit``.
+        scale : float
+            Dynamic pressure (psf), the scale of ``b_per_unit``.
+        moment_radps2 : numpy.ndarray
+            Moment to allocate (3,), rad/s^2, finite.
+        previous_rad : list of float
+            Previous commands (within the position limits): the origin of the rate limits
+            and the fallback's last resort.
 
         Returns
         -------
-        tuple of (numpy.ndarray, bool, bool)
-            As :meth:`solve`.
+        tuple of (list of float, bool, bool)
+            As :meth:`solve`, the deflections as a list.
         """
-        x = self.unconstrained(moment_radps2, scale)
-        if (x >= lower_rad).all() and (x <= upper_rad).all():
+        x = self.unconstrained(moment_radps2, scale).tolist()
+        limits = zip(x, previous_rad, self._frame_limits, strict=True)
+        for value, previous, (lo, hi, step) in limits:
+            # lower = max(lo, previous - step), upper = min(hi, previous + step)
+            below = previous - step
+            above = previous + step
+            if not (
+                value >= (lo if lo >= below else below) and value <= (hi if hi <= above else above)
+            ):
+                break
+        else:
             return x, False, False
-        return self.solve(b_matrix, moment_radps2, lower_rad, upper_rad, hold_rad)
+        previous_cmd = np.array(previous_rad)
+        lower, upper = frame_bounds(previous_cmd, self._min_rad, self._max_rad, self._step_rad)
+        solution, fallback, saturated = self.solve(
+            b_matrix, moment_radps2, lower, upper, previous_cmd
+        )
+        return solution.tolist(), fallback, saturated
 
     def unconstrained(self, moment_radps2: np.ndarray, scale: float) -> np.ndarray:
         """The exact unconstrained minimiser for ``B = scale * b_per_unit`` (no bounds).
@@ -271,7 +318,6 @@ class Allocator:
                     return x, False, at_bounds(x, lower_rad, upper_rad)
         except Exception:  # noqa: BLE001 - any solver failure goes to the fallback
             pass
-        self.fallback_count += 1
         weights = self.effort_weights if columns is None else self.effort_weights[columns]
         x, _ = self.fallback(b_matrix, moment_radps2, lower_rad, upper_rad, hold_rad, weights)
         return x, True, at_bounds(x, lower_rad, upper_rad)

@@ -17,12 +17,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import NoReturn
 
 import numpy as np
 
 from adaptive.allocation import Allocator, frame_bounds
-from adaptive.hedging import ActuatorModel
+from adaptive.hedging import ActuatorModel, hedge_radps2
 from adaptive.inversion import Inversion, scaled_model
 from adaptive.pi import PIChannels, lyapunov_matrix
 from adaptive.rbf import RBFNetworks
@@ -46,6 +49,10 @@ class ControllerConfig:
 
     Defaults are for the NF-15B at Mach 0.9 / 25,000 ft (qbar 445 psf), roll rates up to
     about 100 deg/s, the same values in every scenario.
+
+    Construction checks every field's type, length and range and raises ValueError naming
+    the field; :func:`validate_config` adds the checks that need the onboard model and the
+    installed solvers (everything :class:`Controller` would reject).
 
     Attributes
     ----------
@@ -173,17 +180,7 @@ class ControllerConfig:
     onboard_scales: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.mode not in MODES:
-            raise ValueError(f"ControllerConfig.mode must be one of {MODES}, got {self.mode!r}")
-        if not self.dt_s > 0.0:
-            raise ValueError(f"ControllerConfig.dt_s must be positive, got {self.dt_s}")
-        for name in ("kp_1ps", "ki_1ps2", "integral_limit_rad", "fixed_half_range_radps"):
-            if len(getattr(self, name)) != 3:
-                raise ValueError(f"ControllerConfig.{name} needs 3 values (roll, pitch, yaw)")
-        if len(self.effort_weights) != len(CONTROLLED_SURFACES):
-            raise ValueError("ControllerConfig.effort_weights needs one value per surface")
-        if not 0 < self.add_steps < self.prune_steps:
-            raise ValueError("ControllerConfig: need 0 < add_steps (Na) < prune_steps (Nd)")
+        _check_fields(self)
 
     def replace(self, **changes) -> ControllerConfig:
         """A copy with some fields changed."""
@@ -255,7 +252,7 @@ class Controller:
         Na, Nd, prune floor, initial-weight gain); they restart (empty SORBFN, zero-weight
         fixed grid) when the mode, dt, sigma, node cap or the fixed grid changes.
         """
-        _validate_components(self.model, config)
+        validate_config(self.model, config)
         self._pending = config
 
     def set_surface_available(self, surface: str, available: bool) -> None:
@@ -289,32 +286,22 @@ class Controller:
         old = getattr(self, "_config", None)
         self._config = config
         dt = config.dt_s
-        self._inversion = Inversion(
-            scaled_model(self.model, config.onboard_scales), CONTROLLED_SURFACES
-        )
+        self._inversion = _build_inversion(self.model, config)
         old_references = self._references if keep_state else None
-        self._references = ReferenceModels(
-            config.roll_tau_s,
-            config.pitch_wn_radps,
-            config.pitch_zeta,
-            config.yaw_wn_radps,
-            config.yaw_zeta,
-        )
+        self._references = _build_references(config)
         if old_references is not None:
             self._references.copy_state(old_references)
         integral = list(self._pi.integral_rad) if keep_state else [0.0, 0.0, 0.0]
-        self._pi = PIChannels(config.kp_1ps, config.ki_1ps2, config.integral_limit_rad)
+        self._pi = _build_pi(config)
         self._pi.integral_rad = integral
         gains = zip(config.kp_1ps, config.ki_1ps2, strict=True)
         self._p = tuple(lyapunov_matrix(kp, ki) for kp, ki in gains)
         self._p_entries = tuple((float(p[0, 0]), float(p[0, 1]), float(p[1, 1])) for p in self._p)
-        self._allocator = Allocator(
-            np.array(config.effort_weights),
-            config.effort_gain,
-            config.qp_solver,
-            config.qp_via_qpsolvers,
+        self._step_rad = self._rate_radps * dt
+        self._allocator = _build_allocator(config)
+        self._allocator.prepare_unconstrained(
+            self._inversion.effectiveness_radps2(1.0), self._min_rad, self._max_rad, self._step_rad
         )
-        self._allocator.prepare_unconstrained(self._inversion.effectiveness_radps2(1.0))
         actuator_state = None
         if keep_state:
             actuator_state = (self._actuators.lag_state_rad, self._actuators.position_rad)
@@ -330,18 +317,8 @@ class Controller:
         if not keep_state:
             self._reinit_mask = np.zeros(self._n, dtype=bool)
             self._update_held()
-        self._kp = tuple(config.kp_1ps)
-        self._ki = tuple(config.ki_1ps2)
-        self._step_rad = self._rate_radps * dt
-        # (min, max, per-frame step) per surface, as floats for the per-frame arithmetic
-        self._limits = tuple(
-            zip(
-                self._min_rad.tolist(),
-                self._max_rad.tolist(),
-                self._step_rad.tolist(),
-                strict=True,
-            )
-        )
+        # (min, max) per surface, as floats for the per-frame arithmetic
+        self._limits = tuple(zip(self._min_rad.tolist(), self._max_rad.tolist(), strict=True))
 
     # --- one frame ---------------------------------------------------------------------
     def step(self, meas: Measurements, cmd: RateCommand) -> ControlOutput:
@@ -384,7 +361,8 @@ class Controller:
         # error and networks
         references = self._references
         refs = references.rates_radps()
-        e1 = self._pi.integral_rad
+        pi = self._pi
+        e1 = pi.integral_rad
         e2 = (p - refs[0], q - refs[1], r - refs[2])
         networks = self._networks
         if networks is not None:
@@ -403,7 +381,7 @@ class Controller:
         inv = self._inversion
         moment = inv.aero_moment_lbfft(p, q, r, alpha, beta, vtrue, qbar, positions)
         free = inv.free_accel_radps2(p, q, r, moment)
-        kp, ki = self._kp, self._ki
+        kp, ki = pi.kp_1ps, pi.ki_1ps2  # the PI term -Kp e2 - Ki e1, written out
         m_alloc = (
             accel[0] - kp[0] * e2[0] - ki[0] * e1[0] - net_out[0] - free[0],
             accel[1] - kp[1] * e2[1] - ki[1] * e1[1] - net_out[1] - free[1],
@@ -418,26 +396,20 @@ class Controller:
                 b_all, m_alloc_array, controlled_pos
             )
         else:
-            surface_cmd, fallback, saturated = self._allocate(b_all, qbar, m_alloc_array)
+            surface_cmd, fallback, saturated = self._allocator.solve_scaled(
+                b_all, qbar, m_alloc_array, self._previous
+            )
 
         # hedge from the actuator model, then integrators and references
-        achieved = (b_all @ np.array(self._actuators.advance(surface_cmd))).tolist()
-        hedge = (m_alloc[0] - achieved[0], m_alloc[1] - achieved[1], m_alloc[2] - achieved[2])
-        if saturated:
-            delivered = (b_all @ np.array(surface_cmd)).tolist()
-            residual = (
-                m_alloc[0] - delivered[0],
-                m_alloc[1] - delivered[1],
-                m_alloc[2] - delivered[2],
-            )
-        else:
-            residual = _ZERO3
+        hedge = hedge_radps2(m_alloc, b_all, self._actuators.advance(surface_cmd))
+        # unmet demand of the commands themselves (zero unless the allocation saturated)
+        residual = hedge_radps2(m_alloc, b_all, surface_cmd) if saturated else _ZERO3
         dt_s = self._config.dt_s
-        self._pi.advance(e2, residual, dt_s)
+        pi.advance(e2, residual, dt_s)
         references.advance(command, hedge, dt_s)
         if any_held:  # next frame's rate-limit origin stays inside the position limits
             limits = zip(surface_cmd, self._limits, strict=True)
-            self._previous = [min(max(x, lo), hi) for x, (lo, hi, _) in limits]
+            self._previous = [min(max(x, lo), hi) for x, (lo, hi) in limits]
         else:
             self._previous = surface_cmd
 
@@ -452,28 +424,6 @@ class Controller:
             cap_hit,  # node_cap_hit
             fallback,  # alloc_fallback
         )
-
-    def _allocate(
-        self, b_all: np.ndarray, qbar_psf: float, m_alloc: np.ndarray
-    ) -> tuple[list[float], bool, bool]:
-        """Allocate over every surface: the unconstrained answer when it is within the
-        frame's bounds (:func:`frame_bounds`; see :meth:`Allocator.solve_scaled`),
-        otherwise the QP."""
-        allocator = self._allocator
-        x = allocator.unconstrained(m_alloc, qbar_psf).tolist()
-        for value, previous, (lo, hi, step) in zip(x, self._previous, self._limits, strict=True):
-            below = previous - step
-            above = previous + step
-            if not (
-                value >= (lo if lo >= below else below) and value <= (hi if hi <= above else above)
-            ):
-                break
-        else:
-            return x, False, False
-        previous = np.array(self._previous)
-        lower, upper = frame_bounds(previous, self._min_rad, self._max_rad, self._step_rad)
-        solution, fallback, saturated = allocator.solve(b_all, m_alloc, lower, upper, previous)
-        return solution.tolist(), fallback, saturated
 
     def _allocate_held(
         self, b_all: np.ndarray, m_alloc: np.ndarray, controlled_pos: np.ndarray
@@ -582,24 +532,145 @@ def _retune_networks(networks: RBFNetworks, config: ControllerConfig) -> None:
     )
 
 
-def _validate_components(model: OnboardModel, config: ControllerConfig) -> None:
-    """Build the parts that can reject a configuration, so errors surface at once."""
-    scaled_model(model, config.onboard_scales)
-    PIChannels(config.kp_1ps, config.ki_1ps2, config.integral_limit_rad)
-    Allocator(
-        np.array(config.effort_weights),
-        config.effort_gain,
-        config.qp_solver,
-        config.qp_via_qpsolvers,
-    )
-    ReferenceModels(
+def validate_config(model: OnboardModel, config: ControllerConfig) -> None:
+    """Check that ``Controller(model, config)`` would accept ``config``, without flying.
+
+    Runs the field checks of :class:`ControllerConfig` (types, tuple lengths, ranges) and
+    builds every part of the control law that can reject a configuration (onboard-model
+    errors, QP solver, PI gains, reference models, networks), so a bad parameter is
+    reported before a run starts. :class:`Controller` and :meth:`Controller.reconfigure`
+    use the same checks and builders.
+
+    Parameters
+    ----------
+    model : OnboardModel
+        The onboard model the controller would use.
+    config : ControllerConfig
+        The configuration to check.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the field, for the first problem found.
+    """
+    _check_fields(config)
+    _build_inversion(model, config)
+    _build_references(config)
+    _build_pi(config)
+    _build_allocator(config)
+    _build_networks(config)
+
+
+#: Integer fields (a float, even 40.0, is rejected: the harness converts whole numbers).
+_INT_FIELDS = ("add_steps", "prune_steps", "max_nodes")
+#: Float fields that must be positive.
+_POSITIVE_FIELDS = (
+    "dt_s", "roll_tau_s", "pitch_wn_radps", "pitch_zeta", "yaw_wn_radps", "yaw_zeta",
+    "sigma_radps", "gamma", "fixed_sigma_radps", "fixed_gamma", "effort_gain",
+)  # fmt: skip
+#: Tuple fields of positive numbers and their lengths.
+_POSITIVE_TUPLE_FIELDS = {
+    "kp_1ps": 3,
+    "ki_1ps2": 3,
+    "integral_limit_rad": 3,
+    "fixed_half_range_radps": 3,
+    "effort_weights": len(CONTROLLED_SURFACES),
+}
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_integer(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def _check_fields(config: ControllerConfig) -> None:
+    """Types, lengths and ranges of every field; ValueError naming the first bad one."""
+
+    def fail(name: str, need: str) -> NoReturn:
+        value = getattr(config, name)
+        raise ValueError(f"ControllerConfig.{name} must be {need}, got {value!r}")
+
+    if config.mode not in MODES:
+        fail("mode", f"one of {MODES}")
+    for name in _POSITIVE_FIELDS:
+        value = getattr(config, name)
+        if not (_is_number(value) and 0.0 < value < math.inf):
+            fail(name, "a positive finite number")
+    if not (_is_number(config.error_bound_radps) and 0.0 <= config.error_bound_radps < math.inf):
+        fail("error_bound_radps", "a finite number >= 0")
+    if not (_is_number(config.prune_floor) and 0.0 <= config.prune_floor < 1.0):
+        fail("prune_floor", "a number in [0, 1)")
+    if not (_is_number(config.init_weight_gain_1ps) and math.isfinite(config.init_weight_gain_1ps)):
+        fail("init_weight_gain_1ps", "a finite number")
+    for name, length in _POSITIVE_TUPLE_FIELDS.items():
+        value = getattr(config, name)
+        if not (isinstance(value, tuple) and len(value) == length):
+            axes = " (roll, pitch, yaw)" if length == 3 else " (one per controlled surface)"
+            fail(name, f"a tuple of {length} numbers{axes}")
+        if not all(_is_number(x) and 0.0 < x < math.inf for x in value):
+            fail(name, f"{length} positive finite numbers")
+    shape = config.fixed_grid_shape
+    if not (isinstance(shape, tuple) and len(shape) == 3 and all(_is_integer(n) for n in shape)):
+        fail("fixed_grid_shape", "a tuple of 3 integers (points in p, q, r)")
+    if not all(n >= 1 for n in shape):
+        fail("fixed_grid_shape", "3 integers >= 1")
+    for name in _INT_FIELDS:
+        if not _is_integer(getattr(config, name)):
+            fail(name, "an integer")
+    if config.max_nodes < 1:
+        fail("max_nodes", "at least 1")
+    if not 0 < config.add_steps < config.prune_steps:
+        raise ValueError(
+            "ControllerConfig: need 0 < add_steps (Na) < prune_steps (Nd), got "
+            f"add_steps={config.add_steps}, prune_steps={config.prune_steps}"
+        )
+    if not isinstance(config.qp_solver, str):
+        fail("qp_solver", "a solver name")
+    if not isinstance(config.qp_via_qpsolvers, bool):
+        fail("qp_via_qpsolvers", "True or False")
+    scales = config.onboard_scales
+    if not (isinstance(scales, Mapping) and all(isinstance(k, str) for k in scales)):
+        fail("onboard_scales", "a mapping of derivative key to factor")
+    bad = {k: v for k, v in scales.items() if not (_is_number(v) and math.isfinite(v))}
+    if bad:
+        raise ValueError(
+            f"ControllerConfig.onboard_scales: factors must be finite numbers, got {bad}"
+        )
+
+
+def _build_inversion(model: OnboardModel, config: ControllerConfig) -> Inversion:
+    """The inversion of the onboard model with the configured errors (ValueError names
+    ``onboard_scales`` for an unknown derivative key)."""
+    return Inversion(scaled_model(model, config.onboard_scales), CONTROLLED_SURFACES)
+
+
+def _build_references(config: ControllerConfig) -> ReferenceModels:
+    return ReferenceModels(
         config.roll_tau_s,
         config.pitch_wn_radps,
         config.pitch_zeta,
         config.yaw_wn_radps,
         config.yaw_zeta,
     )
-    _build_networks(config)
+
+
+def _build_pi(config: ControllerConfig) -> PIChannels:
+    return PIChannels(config.kp_1ps, config.ki_1ps2, config.integral_limit_rad)
+
+
+def _build_allocator(config: ControllerConfig) -> Allocator:
+    try:
+        return Allocator(
+            np.array(config.effort_weights),
+            config.effort_gain,
+            config.qp_solver,
+            config.qp_via_qpsolvers,
+        )
+    except ValueError as exc:  # the fields are checked: what is left is the solver name
+        raise ValueError(f"ControllerConfig.qp_solver: {exc}") from None
 
 
 def _build_networks(config: ControllerConfig) -> RBFNetworks | None:
@@ -630,8 +701,4 @@ def _build_networks(config: ControllerConfig) -> RBFNetworks | None:
     )
 
 
-def _finite3(a: float, b: float, c: float) -> bool:
-    return math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
-
-
-__all__ = ["MODES", "Controller", "ControllerConfig"]
+__all__ = ["MODES", "Controller", "ControllerConfig", "validate_config"]

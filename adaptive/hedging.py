@@ -107,22 +107,30 @@ class ActuatorModel:
 
 
 def hedge_radps2(
-    m_alloc_radps2: np.ndarray, b_matrix: np.ndarray, achieved_rad: np.ndarray
-) -> np.ndarray:
-    """``v_h = M_alloc - B delta_hat``.
+    m_alloc_radps2: Sequence[float], b_matrix: np.ndarray, achieved_rad: Sequence[float]
+) -> tuple[float, float, float]:
+    """``v_h = M_alloc - B delta_hat``: the demand the positions ``delta_hat`` do not meet.
+
+    With the actuator model's expected positions it is the hedge; with the allocated
+    commands it is the allocation's unmet demand (non-zero only when saturated).
 
     Parameters
     ----------
-    m_alloc_radps2 : numpy.ndarray
-        Demanded pseudo-moment (3,), rad/s^2.
+    m_alloc_radps2 : sequence of 3 float
+        Demanded pseudo-moment, rad/s^2.
     b_matrix : numpy.ndarray
         3 x n effectiveness ``I^-1 G(P)`` of the surfaces in ``achieved_rad``.
-    achieved_rad : numpy.ndarray
-        Expected achieved positions (n,).
+    achieved_rad : sequence of float
+        Expected achieved positions (n).
 
     Returns
     -------
-    numpy.ndarray
-        Hedge (3,), rad/s^2.
+    tuple of 3 float
+        Hedge, rad/s^2.
     """
-    return m_alloc_radps2 - b_matrix @ achieved_rad
+    achieved = (b_matrix @ np.array(achieved_rad)).tolist()
+    return (
+        m_alloc_radps2[0] - achieved[0],
+        m_alloc_radps2[1] - achieved[1],
+        m_alloc_radps2[2] - achieved[2],
+    )

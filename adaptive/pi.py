@@ -67,6 +67,9 @@ def lyapunov_matrix(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
 class PIChannels:
     """Integrators and gains of the three channels.
 
+    The controller reads ``kp_1ps`` and ``ki_1ps2`` to form ``-Kp e2 - Ki e1`` in its
+    pseudo-control (eq. 57) and advances the integrators here.
+
     Parameters
     ----------
     kp_1ps, ki_1ps2 : tuple of 3 float
@@ -93,10 +96,6 @@ class PIChannels:
     def reset(self) -> None:
         """Zero the integrators."""
         self.integral_rad = [0.0, 0.0, 0.0]
-
-    def correction_radps2(self, axis: int, error_radps: float) -> float:
-        """PI term ``-Kp e2 - Ki e1`` of one axis (rad/s^2)."""
-        return -self.kp_1ps[axis] * error_radps - self.ki_1ps2[axis] * self.integral_rad[axis]
 
     def advance(
         self,

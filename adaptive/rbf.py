@@ -75,7 +75,7 @@ def grid_centers(half_range: tuple[float, ...], shape: tuple[int, ...]) -> np.nd
 class RBFNetworks:
     """Gaussian RBF networks, one per axis, on a common input.
 
-    Use :meth:`self_organizing` or :meth:`fixed_grid` to build one.
+    Use :meth:`self_organizing_networks` or :meth:`fixed_grid` to build one.
 
     Parameters
     ----------

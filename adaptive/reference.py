@@ -38,8 +38,7 @@ class FirstOrderReference:
 
     def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
         """Integrate one frame (explicit Euler) with the hedge subtracted."""
-        rate = self.rate_radps
-        self.rate_radps = rate + dt_s * ((cmd_radps - rate) / self.tau_s - hedge_radps2)
+        self.rate_radps += dt_s * (self.accel_radps2(cmd_radps) - hedge_radps2)
 
 
 class SecondOrderReference:
@@ -133,9 +132,9 @@ class ReferenceModels:
         """Unhedged reference accelerations at the current states."""
         roll, pitch, yaw = self.channels
         return (
-            (cmd_radps[0] - roll.rate_radps) / roll.tau_s,
-            pitch.model_accel_radps2,
-            yaw.model_accel_radps2,
+            roll.accel_radps2(cmd_radps[0]),
+            pitch.accel_radps2(cmd_radps[1]),
+            yaw.accel_radps2(cmd_radps[2]),
         )
 
     def advance(

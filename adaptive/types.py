@@ -7,7 +7,6 @@ that the two copies agree.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -89,14 +88,6 @@ class Measurements:
     qbar_psf: float
     mach: float
     surface_pos_rad: tuple[float, ...]
-
-    def is_finite(self) -> bool:
-        """Whether every number the control law uses is finite."""
-        values = (
-            self.p_radps, self.q_radps, self.r_radps, self.alpha_rad, self.beta_rad,
-            self.vtrue_fps, self.qbar_psf, *self.surface_pos_rad,
-        )  # fmt: skip
-        return all(math.isfinite(v) for v in values)
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,15 @@ import numpy as np
 
 from harness.baseline import flatten_metrics
 from harness.cli import UserError
-from harness.executors import Pool, RunOutcome, RunSpec, run_specs, workers_for
+from harness.executors import (
+    Pool,
+    RunOutcome,
+    RunSpec,
+    add_executor_arguments,
+    check_executor_arguments,
+    run_specs,
+    workers_for,
+)
 from harness.properties import AXES
 from harness.record import json_clean, write_json
 from harness.report import (
@@ -78,11 +86,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="number of runs: cases 0 .. N-1 (required unless --only)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="campaign seed")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N",
-                       help="local worker processes (default: one per CPU)")
-    where.add_argument("--scheduler", metavar="URL",
-                       help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    add_executor_arguments(parser)
     parser.add_argument("--only", type=int, metavar="K",
                         help="(re-)run case K alone, then aggregate what DIR holds")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -652,8 +656,7 @@ def main(args: argparse.Namespace) -> int:
     """Run ``harness campaign``."""
     from harness.cards.loader import parse_set_options
 
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_executor_arguments(args)
     result = run_campaign(
         args.card, args.out, runs=args.runs, seed=args.seed, only=args.only,
         overrides=parse_set_options(args.set), workers=args.workers,

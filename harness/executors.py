@@ -22,6 +22,7 @@ killed it, which is reported as an error, so one crash never stops a suite.
 
 from __future__ import annotations
 
+import argparse
 import concurrent.futures as cf
 import multiprocessing
 import os
@@ -43,6 +44,8 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+
+from harness.cli import UserError
 
 #: Verdicts a run can end with; ``ERROR`` means it produced no metrics (it raised, or its
 #: worker died), as opposed to ``ABORTED``, which the closed loop decided and recorded.
@@ -437,3 +440,18 @@ def run_specs(
 def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
     """Metrics without the fields that measure the machine (see :data:`TIMING_FIELDS`)."""
     return {k: v for k, v in metrics.items() if k not in TIMING_FIELDS}
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """Declare ``--workers N`` and ``--scheduler URL`` (mutually exclusive)."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N",
+                       help="local worker processes (default: one per CPU)")
+    where.add_argument("--scheduler", metavar="URL",
+                       help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+
+
+def check_executor_arguments(args: argparse.Namespace) -> None:
+    """Reject a ``--workers`` below 1 with one clear line (exit 2)."""
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")

@@ -84,15 +84,39 @@ def surface_fault_writes(
     raise ValueError(f"unknown surface fault kind '{kind}'")
 
 
-def surface_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
-    """Property writes that clear every fault of one surface."""
+def lock_angle_rad(angle_deg: float, relative_to: str, trim_rad: float) -> float:
+    """Absolute position of a lock ``angle_deg`` from zero (``"absolute"``) or from the
+    surface's trim position ``trim_rad`` (``"trim"``), rad."""
+    base = trim_rad if relative_to == "trim" else 0.0
+    return base + math.radians(angle_deg)
+
+
+def surface_mode_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
+    """Property writes that clear the lock, stuck, float and hardover faults of one surface
+    (its effectiveness is left as it is)."""
     s = props.surface[surface]
     return (
         PropertyWrite(s.fault_lock, 0.0),
         PropertyWrite(s.fault_stuck, 0.0),
         PropertyWrite(s.fault_float, 0.0),
         PropertyWrite(s.fault_hardover, 0.0),
-        PropertyWrite(s.fault_effectiveness, 1.0),
+    )
+
+
+def surface_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
+    """Property writes that clear every fault of one surface."""
+    return surface_mode_clear_writes(surface) + (
+        PropertyWrite(props.surface[surface].fault_effectiveness, 1.0),
+    )
+
+
+def gyro_failure_writes(gyro: str, kind: str | None) -> tuple[PropertyWrite, ...]:
+    """Property writes that set the failure of one rate gyro: ``"off"`` (reads zero),
+    ``"stuck"`` (holds its output) or anything else (working); the other failure is
+    cleared."""
+    return (
+        PropertyWrite(props.gyro_fail_off[gyro], 1.0 if kind == "off" else 0.0),
+        PropertyWrite(props.gyro_fail_stuck[gyro], 1.0 if kind == "stuck" else 0.0),
     )
 
 
@@ -100,9 +124,7 @@ def gyro_clear_writes(
     gyro: str, base_bias_radps: float, base_noise_radps: float
 ) -> tuple[PropertyWrite, ...]:
     """Property writes that return one rate gyro to its card's sensor settings."""
-    return (
-        PropertyWrite(props.gyro_fail_off[gyro], 0.0),
-        PropertyWrite(props.gyro_fail_stuck[gyro], 0.0),
+    return gyro_failure_writes(gyro, None) + (
         PropertyWrite(props.gyro_bias_radps[gyro], base_bias_radps),
         PropertyWrite(props.gyro_noise_radps[gyro], base_noise_radps),
     )
@@ -115,10 +137,8 @@ def _surface_fault_events(card: Card, trim_rad: dict[str, float]) -> list[Timeli
         off: list[PropertyWrite] = []
         for name in fault_surfaces(fault.surface):
             if fault.kind == "lock":
-                base = trim_rad[name] if fault.relative_to == "trim" else 0.0
-                on += surface_fault_writes(
-                    "lock", name, angle_rad=base + math.radians(fault.angle_deg)
-                )
+                angle_rad = lock_angle_rad(fault.angle_deg, fault.relative_to, trim_rad[name])
+                on += surface_fault_writes("lock", name, angle_rad=angle_rad)
             elif fault.kind == "hardover":
                 on += surface_fault_writes("hardover", name, direction=fault.direction)
             elif fault.kind == "loss":

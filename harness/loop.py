@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from adaptive.controller import Controller, ControllerConfig
+from adaptive.controller import Controller, ControllerConfig, validate_config
 from adaptive.types import ControlOutput, Measurements, RateCommand
 from harness import properties as props
 from harness.cards import Card, stick_to_rate_commands_radps
@@ -43,6 +43,7 @@ def controller_config(card: Card) -> ControllerConfig:
         If a parameter name is unknown or its value is rejected.
     """
     settings = card.controller
+    defaults = ControllerConfig()
     fields = {f.name: f for f in dataclasses.fields(ControllerConfig)}
     overrides: dict[str, object] = {}
     for name, value in settings.params.items():
@@ -51,16 +52,35 @@ def controller_config(card: Card) -> ControllerConfig:
                 sorted(n for n in fields if n not in ("mode", "dt_s", "onboard_scales"))
             )
             raise ConfigError(f"controller.params: unknown parameter '{name}' (known: {known})")
-        overrides[name] = value
+        overrides[name] = _param_value(name, value, getattr(defaults, name))
     try:
-        return ControllerConfig(
+        config = ControllerConfig(
             mode=settings.mode,
             dt_s=1.0 / card.controller_rate_hz,
             onboard_scales=dict(settings.onboard_model_scales),
             **overrides,
         )
+        validate_config(onboard_model(), config)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"controller.params: {exc}") from None
+    return config
+
+
+def _param_value(name: str, value: object, default: object) -> object:
+    """A card parameter in the type of the config field: lists of a tuple field become
+    tuples, whole numbers of an integer field ints, 0/1 of a boolean field bools (card
+    numbers arrive as floats). Anything else is left for the controller's checks."""
+    if isinstance(default, tuple):
+        if not isinstance(value, list | tuple):
+            raise ConfigError(
+                f"controller.params: {name} needs a list of {len(default)} values, got {value!r}"
+            )
+        return tuple(_param_value(name, item, default[0]) for item in value)
+    if isinstance(default, bool):
+        return bool(value) if value in (0.0, 1.0) else value
+    if isinstance(default, int) and isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
 
 
 def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str | None:

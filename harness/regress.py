@@ -56,7 +56,15 @@ from harness.baseline import (
     write_baseline,
 )
 from harness.cli import UserError
-from harness.executors import Pool, RunOutcome, RunSpec, run_specs, workers_for
+from harness.executors import (
+    Pool,
+    RunOutcome,
+    RunSpec,
+    add_executor_arguments,
+    check_executor_arguments,
+    run_specs,
+    workers_for,
+)
 from harness.record import write_json
 from harness.report import write_suite_report
 from harness.suite import Suite, SuiteRun, evaluate_claims, resolve_suite
@@ -82,11 +90,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="a shipped suite (harness/suites/NAME.yaml), e.g. paper")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR",
                         help="output folder (summary.json, junit.xml, report.html, runs/)")
-    where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N",
-                       help="local worker processes (default: one per CPU)")
-    where.add_argument("--scheduler", metavar="URL",
-                       help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    add_executor_arguments(parser)
     parser.add_argument("--baseline", type=Path, metavar="FILE",
                         help="compare each run's metrics with this baseline file")
     parser.add_argument("--update-baseline", action="store_true",
@@ -402,8 +406,7 @@ def main(args: argparse.Namespace) -> int:
         extra = [parse_tolerance(t) for t in args.tolerance]
     except BaselineError as exc:
         raise UserError(str(exc)) from None
-    if args.workers is not None and args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_executor_arguments(args)
     suite = resolve_suite(args.suite_path, args.suite_name)
     try:
         result = run_suite(

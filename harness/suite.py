@@ -55,13 +55,14 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from adaptive.controller import MODES
 from harness.baseline import Tolerance, flatten_metrics
 from harness.cli import UserError
 from harness.properties import AXES
 
 #: The card field that selects the controller (the suite's ``controllers:`` sets it).
 CONTROLLER_MODE_PATH = "controller.mode"
-CONTROLLER_MODES: tuple[str, ...] = ("di", "di+rbf", "di+sorbfn")
+CONTROLLER_MODES: tuple[str, ...] = MODES
 EXPECTATIONS: tuple[str, ...] = ("PASS", "FAIL", "ABORTED", "ANY")
 
 

@@ -32,6 +32,7 @@ from pydantic import (
     model_validator,
 )
 
+from adaptive.controller import MODES
 from aircraft.table import BASE_KEYS, SURFACE_COEFFS
 from harness import properties
 from harness.cards.errors import FieldProblem, describe_validation_error, set_dotted_path
@@ -175,8 +176,8 @@ class ControllerSettings(_Strict):
     multiplies derivatives of the onboard (dynamic-inversion) model only, e.g. ``{Clp: 0.5}``.
     """
 
-    mode: Literal["di", "di+rbf", "di+sorbfn"] = "di+sorbfn"
-    params: dict[str, float | str] = Field(default_factory=dict)
+    mode: Literal[MODES] = "di+sorbfn"  # type: ignore[valid-type]
+    params: dict[str, float | str | list[float]] = Field(default_factory=dict)
     onboard_model_scales: DerivativeScales = Field(default_factory=dict)
 
 

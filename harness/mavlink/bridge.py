@@ -68,6 +68,9 @@ UNSIGNED_OK = frozenset({
     M.MAVLINK_MSG_ID_MISSION_ACK,
     M.MAVLINK_MSG_ID_RADIO_STATUS,
 })
+#: HEARTBEAT custom modes.
+CUSTOM_MODE_PILOTED = 0
+CUSTOM_MODE_CARD = 1
 DEFAULT_MANUAL_TIMEOUT_S = 0.5
 _INT16_MAX = 32767
 _REFUSAL_NOTICE_S = 5.0
@@ -88,16 +91,17 @@ class BridgeOptions:
         Simulated seconds per wall-clock second.
     signing_key : bytes, optional
         Sign everything, refuse unsigned commands.
-    tlog : Path, optional
-        ``.tlog`` of every packet sent and every packet accepted.
+    tlog : Tlog, optional
+        Open ``.tlog`` of every packet sent and every packet accepted (closed with the
+        bridge).
     telemetry_dir : Path, optional
-        Folder for ``telemetry.parquet`` (one row per control frame).
+        Existing folder for ``telemetry.parquet`` (one row per control frame).
     """
 
     endpoints: list[Endpoint]
     speed: float = 1.0
     signing_key: bytes | None = None
-    tlog: Path | None = None
+    tlog: Tlog | None = None
     telemetry_dir: Path | None = None
 
 
@@ -132,14 +136,13 @@ class Bridge:
             raise ValueError(f"speed must be a positive number, not {options.speed}")
         self.vehicle = vehicle
         self.options = options
-        tlog = Tlog(options.tlog) if options.tlog is not None else None
         self.radio = Radio(
             options.endpoints,
             system_id=SYSTEM_ID,
             component_id=COMPONENT_ID,
             key=options.signing_key,
             allow_unsigned=UNSIGNED_OK.__contains__,
-            tlog=tlog,
+            tlog=options.tlog,
         )
         self.mav = self.radio.mav
         ic = vehicle.serve_card.initial
@@ -190,7 +193,7 @@ class Bridge:
 
     def heartbeat(self) -> None:
         """Send one HEARTBEAT."""
-        custom_mode = 1 if self.vehicle.mode == "card" else 0
+        custom_mode = CUSTOM_MODE_CARD if self.vehicle.mode == "card" else CUSTOM_MODE_PILOTED
         self.send(self.mav.heartbeat_encode(
             M.MAV_TYPE_FIXED_WING, M.MAV_AUTOPILOT_GENERIC,
             M.MAV_MODE_FLAG_SAFETY_ARMED | M.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
@@ -298,7 +301,7 @@ class Bridge:
             row = self.vehicle.row()[: len(TELEMETRY_COLUMNS)]
             self._recorder.append([*row, self.vehicle.boot_us * 1e-6, float(self._load_count)])
             if now - self._last_flush_wall > _TELEMETRY_FLUSH_S:
-                self.flush_telemetry()
+                self._flush_in_flight()
         self._report_events()
         due = self.scheduler.due(self.vehicle.boot_us)
         if due:
@@ -524,8 +527,22 @@ class Bridge:
         return write_telemetry(self.options.telemetry_dir / TELEMETRY_FILE,
                                self._recorder.arrays())
 
+    def _flush_in_flight(self) -> None:
+        """Periodic telemetry write: a failure is reported, the rows are kept for the next
+        try and the flight goes on."""
+        try:
+            self.flush_telemetry()
+        except OSError as exc:
+            self._notice("telemetry", f"{TELEMETRY_FILE} not written: {exc}")
+
     def close(self) -> None:
-        """Write the telemetry file and close links and the tlog (idempotent)."""
+        """Write the telemetry file and close links and the tlog (idempotent).
+
+        Raises
+        ------
+        OSError
+            When the telemetry file cannot be written (links and tlog are closed anyway).
+        """
         if self._closed:
             return
         self._closed = True

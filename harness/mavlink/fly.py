@@ -48,10 +48,12 @@ from pymavlink.dialects.v20 import common as mavlink2
 from harness.cards import Card, CardError, find_card, load_card, shipped_cards
 from harness.cards.schema import TELEMETRY_COLUMNS, signal_column
 from harness.cli import UserError
+from harness.faults import fault_surfaces
 from harness.properties import AXES, GYROS, SURFACES
 
 from . import commands
 from .ground import GroundStation, NoAnswer
+from .links import signing_key_option, tlog_option
 from .params import CONTROLLER_MODES, INT32, REAL32, controller_param_names
 from .telemetry import TELEM_ARRAY_COLUMNS, telem_row_from_array
 from .vehicle import SurfaceFault
@@ -105,17 +107,13 @@ def _param(t: float, text: str, name: str, value: float, ptype: int = REAL32) ->
     return Action(t, text, "param", name=name, value=value, ptype=ptype)
 
 
-def _surface_targets(surface: str) -> list[str]:
-    return list(SURFACES) if surface == "all" else [surface]
-
-
 def fault_actions(card: Card) -> list[Action]:
     """The card's faults and gyro faults as MAVLink actions, in time order."""
     out: list[Action] = []
     servo = M.FAILURE_UNIT_SYSTEM_SERVO
     for f in card.faults:
         on = f"fault {f.id} on"
-        for s in _surface_targets(f.surface):
+        for s in fault_surfaces(f.surface):
             n = _servo(s)
             if f.kind == "lock":
                 mode = SurfaceFault.LOCK_TRIM if f.relative_to == "trim" else SurfaceFault.LOCK
@@ -447,9 +445,12 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
     check_flyable(card)
     prepare_out_dir(out_dir)
     run_seed = card.seed if seed is None else seed
+    opened_tlog = tlog_option(tlog)
     try:
-        station = GroundStation(url, key=key, tlog=str(tlog) if tlog else None)
+        station = GroundStation(url, key=key, tlog=opened_tlog)
     except (OSError, ValueError) as exc:
+        if opened_tlog is not None:
+            opened_tlog.close()
         raise UserError(f"--connect {url}: {exc}") from None
     driver = CardDriver(card, station, run_seed)
     try:
@@ -478,14 +479,7 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
 def main(args: argparse.Namespace) -> int:
     """Run ``harness fly``."""
     card = load_card(find_card(args.card))  # a CardError is a UserError
-    key = None
-    if args.signing_key is not None:
-        from .links import load_signing_key
-
-        try:
-            key = load_signing_key(args.signing_key)
-        except (OSError, ValueError) as exc:
-            raise UserError(f"--signing-key {args.signing_key}: {exc}") from None
+    key = signing_key_option(args.signing_key)
     try:
         metrics = fly_card(card, args.connect, args.out, seed=args.seed, key=key,
                            tlog=args.tlog, timeout_s=args.timeout, plots=not args.no_plots)

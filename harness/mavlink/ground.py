@@ -38,8 +38,8 @@ class GroundStation:
         the vehicle's ``--listen`` port).
     key : bytes, optional
         Signing key: sign everything sent.
-    tlog : path, optional
-        ``.tlog`` of the traffic.
+    tlog : Tlog, optional
+        Open ``.tlog`` of the traffic (closed with the station).
     on_message : callable, optional
         Called with every message received.
     """
@@ -49,7 +49,7 @@ class GroundStation:
         url: str,
         *,
         key: bytes | None = None,
-        tlog: str | None = None,
+        tlog: Tlog | None = None,
         on_message: Callable[[mavlink2.MAVLink_message], None] | None = None,
     ) -> None:
         self.radio = Radio(
@@ -58,7 +58,7 @@ class GroundStation:
             component_id=GCS_COMPONENT_ID,
             key=key,
             allow_unsigned=(lambda _msg_id: True) if key is not None else None,
-            tlog=Tlog(tlog) if tlog is not None else None,
+            tlog=tlog,
         )
         self.mav = self.radio.mav
         self.on_message = on_message

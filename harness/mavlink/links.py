@@ -15,11 +15,12 @@ id, bad signature) are dropped and counted in :class:`LinkStats`; nothing raises
 
 Signing (MAVLink 2 message signing): :func:`load_signing_key` reads a key file, which holds
 either the 32 raw key bytes, the key as 64 hex digits, or a passphrase whose SHA-256 is the
-key (MAVProxy's ``signing setup PASSPHRASE`` convention).
+key (MAVProxy's ``signing setup PASSPHRASE`` convention); :func:`signing_key_option` does
+the same for a command-line option, with a one-line error naming it.
 
 The ``.tlog`` (:class:`Tlog`) is the format of MAVProxy and ``mavlogdump.py``: for each
 message an 8-byte big-endian timestamp in microseconds since the Unix epoch, then the
-packet bytes.
+packet bytes. :func:`tlog_option` opens the one a command-line option names.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ from pathlib import Path
 from typing import BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink2
+
+from harness.cli import UserError
 
 #: Most peers a ``udpin`` link answers at once.
 MAX_PEERS = 8
@@ -143,6 +146,22 @@ def load_signing_key(path: str | Path) -> bytes:
         except ValueError:
             pass
     return hashlib.sha256(text.encode("utf-8")).digest()
+
+
+def signing_key_option(path: str | Path | None, option: str = "--signing-key") -> bytes | None:
+    """The signing key named by a command-line option (None when the option is not given).
+
+    Raises
+    ------
+    UserError
+        One line naming the option and the file when the key cannot be read.
+    """
+    if path is None:
+        return None
+    try:
+        return load_signing_key(path)
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{option} {path}: {exc}") from None
 
 
 def signing_timestamp_now() -> int:
@@ -319,6 +338,22 @@ class Tlog:
         if self._file is not None:
             self._file.close()
             self._file = None
+
+
+def tlog_option(path: str | Path | None, option: str = "--tlog") -> Tlog | None:
+    """Open the ``.tlog`` named by a command-line option (None when it is not given).
+
+    Raises
+    ------
+    UserError
+        One line naming the option and the file when it cannot be created.
+    """
+    if path is None:
+        return None
+    try:
+        return Tlog(path)
+    except OSError as exc:
+        raise UserError(f"{option} {path}: cannot create the file: {exc}") from None
 
 
 class _Fanout:

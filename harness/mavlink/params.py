@@ -73,6 +73,7 @@ from typing import TYPE_CHECKING, Any
 
 from pymavlink.dialects.v20 import common as mavlink2
 
+from adaptive.controller import MODES
 from harness.properties import AXES, GYROS, SURFACES
 
 if TYPE_CHECKING:
@@ -88,7 +89,7 @@ _INT_TYPES = {
 MAX_NAME = 16
 
 #: Controller modes by CTL_MODE value.
-CONTROLLER_MODES: tuple[str, ...] = ("di", "di+rbf", "di+sorbfn")
+CONTROLLER_MODES: tuple[str, ...] = MODES
 
 
 class Refused(ValueError):

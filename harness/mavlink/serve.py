@@ -10,7 +10,9 @@ The aircraft starts trimmed at the card's initial conditions (trim flight at 25,
 Mach 0.9 without a card), piloted: MANUAL_CONTROL moves the sticks. ``--timeline`` keeps
 the card's own faults, gyro faults and disturbances while piloted; ``--fly-card`` flies the
 whole card (inputs too) and reports its verdict, as MAV_CMD_USER_2 does. Ctrl-C (SIGINT) or
-SIGTERM ends the run cleanly: the telemetry file is written and the tlog closed. Every
+SIGTERM ends the run cleanly: the telemetry file is written and the tlog closed. The
+``--telemetry`` folder is created and checked, and the ``--tlog`` file created, before the
+aircraft is loaded: either one that cannot be is a one-line error and nothing is flown. Every
 event sent as STATUSTEXT is also printed on stdout with the simulated time (``--quiet``
 turns that off).
 
@@ -28,12 +30,20 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import tempfile
 from pathlib import Path
 from types import FrameType
+from typing import TYPE_CHECKING
 
 from harness.cli import UserError
 
-from .links import Endpoint, parse_endpoint
+from .links import Endpoint, Tlog, parse_endpoint, signing_key_option, tlog_option
+
+if TYPE_CHECKING:
+    from harness.cards import Card
+
+    from .bridge import Bridge
+    from .vehicle import Vehicle
 
 DEFAULT_OUT = "udpout:127.0.0.1:14550"
 
@@ -87,7 +97,7 @@ def _endpoints(args: argparse.Namespace) -> list[Endpoint]:
     return endpoints
 
 
-def _load_card(name: str | None):
+def _load_card(name: str | None) -> Card | None:
     from harness.cards import find_card, load_card
 
     return None if name is None else load_card(find_card(name))  # CardError is a UserError
@@ -100,6 +110,60 @@ def list_cards() -> list[str]:
     lines = ["0 the card given to harness serve (or trim flight)"]
     lines += [f"{k} {name}" for k, name in enumerate(shipped_cards(), start=1)]
     return lines
+
+
+def _telemetry_dir(path: Path | None) -> Path | None:
+    """The ``--telemetry`` folder, created and found writable before anything is flown."""
+    if path is None:
+        return None
+    from harness.run import OutputFolderError, prepare_out_dir
+
+    try:
+        folder = prepare_out_dir(path)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OutputFolderError as exc:
+        raise UserError(f"--telemetry {exc}") from None
+    except OSError as exc:
+        raise UserError(f"--telemetry {path}: cannot write in the folder: {exc}") from None
+    return folder
+
+
+def _start(args: argparse.Namespace, card: Card | None, endpoints: list[Endpoint],
+           key: bytes | None, tlog: Tlog | None,
+           telemetry_dir: Path | None) -> tuple[Vehicle, Bridge]:
+    """Load the vehicle and open the links: ``(vehicle, bridge)``."""
+    from harness.loop import ConfigError
+
+    from .bridge import Bridge, BridgeOptions
+    from .vehicle import Vehicle
+
+    try:
+        vehicle = Vehicle(card, seed=args.seed, timeline=args.timeline, fly_card=args.fly_card)
+    except ConfigError as exc:
+        raise UserError(f"{args.card}: {exc}") from None
+    options = BridgeOptions(endpoints=endpoints, speed=args.speed, signing_key=key,
+                            tlog=tlog, telemetry_dir=telemetry_dir)
+
+    def echo(boot_s: float, _severity: int, text: str) -> None:
+        print(f"[{boot_s:9.2f} s] {text}", flush=True)
+
+    try:
+        bridge = Bridge(vehicle, options, on_text=None if args.quiet else echo)
+    except OSError as exc:
+        raise UserError(f"cannot open links: {exc}") from None
+    return vehicle, bridge
+
+
+def _close(bridge: Bridge, telemetry_dir: Path | None) -> None:
+    """Close the bridge; a telemetry file that cannot be written is one line, not a crash."""
+    from harness.record import TELEMETRY_FILE
+
+    try:
+        bridge.close()
+    except OSError as exc:
+        raise UserError(f"--telemetry {telemetry_dir}: {TELEMETRY_FILE} not written: {exc}") \
+            from None
 
 
 def main(args: argparse.Namespace) -> int:
@@ -115,33 +179,15 @@ def main(args: argparse.Namespace) -> int:
         raise UserError("--fly-card needs a CARD")
     endpoints = _endpoints(args)
     card = _load_card(args.card)
-    key = None
-    if args.signing_key is not None:
-        from .links import load_signing_key
-
-        try:
-            key = load_signing_key(args.signing_key)
-        except (OSError, ValueError) as exc:
-            raise UserError(f"--signing-key {args.signing_key}: {exc}") from None
-
-    from harness.loop import ConfigError
-
-    from .bridge import Bridge, BridgeOptions
-    from .vehicle import Vehicle
-
+    key = signing_key_option(args.signing_key)
+    telemetry_dir = _telemetry_dir(args.telemetry)
+    tlog = tlog_option(args.tlog)
     try:
-        vehicle = Vehicle(card, seed=args.seed, timeline=args.timeline, fly_card=args.fly_card)
-    except ConfigError as exc:
-        raise UserError(f"{args.card}: {exc}") from None
-    options = BridgeOptions(endpoints=endpoints, speed=args.speed, signing_key=key,
-                            tlog=args.tlog, telemetry_dir=args.telemetry)
-    def echo(boot_s: float, _severity: int, text: str) -> None:
-        print(f"[{boot_s:9.2f} s] {text}", flush=True)
-
-    try:
-        bridge = Bridge(vehicle, options, on_text=None if args.quiet else echo)
-    except OSError as exc:
-        raise UserError(f"cannot open links: {exc}") from None
+        vehicle, bridge = _start(args, card, endpoints, key, tlog, telemetry_dir)
+    except BaseException:
+        if tlog is not None:
+            tlog.close()
+        raise
 
     stop = {"now": False}
 
@@ -164,9 +210,9 @@ def main(args: argparse.Namespace) -> int:
             max_frames = max(1, round(args.duration / vehicle.frame_dt_s))
         bridge.run(lambda: stop["now"], max_frames=max_frames)
     finally:
-        bridge.close()
         for s, handler in old.items():
             signal.signal(s, handler)
+        _close(bridge, telemetry_dir)
     stats = bridge.radio.stats()
     print(f"stopped after {vehicle.boot_us * 1e-6:.2f} s simulated: {stats.received} received, "
           f"{stats.dropped} dropped, {stats.refused} refused, {stats.sent} sent")

@@ -37,6 +37,15 @@ import numpy as np
 from harness import properties as P
 from harness.cards import Card, evaluate_criteria
 from harness.cards.schema import TELEMETRY_COLUMNS
+from harness.faults import (
+    apply_writes,
+    gyro_clear_writes,
+    gyro_failure_writes,
+    lock_angle_rad,
+    surface_clear_writes,
+    surface_fault_writes,
+    surface_mode_clear_writes,
+)
 from harness.properties import GYROS
 
 __all__ = ["TELEMETRY_COLUMNS", "Snapshot", "Vehicle", "SurfaceFault", "GyroFailure"]
@@ -49,8 +58,10 @@ DEFAULT_CARD: dict[str, Any] = {
     "duration_s": 60.0,
 }
 #: A piloted loop flies segments of this length; at the end of one the card is reloaded at
-#: its initial conditions (the closed loop preallocates per segment).
-LIVE_SEGMENT_S = 3600.0
+#: its initial conditions. The closed loop preallocates per segment and keeps every frame,
+#: so a long segment costs memory on every load (3600 s: about 20 MB more resident at load
+#: than 600 s, and up to 150 MB of recorder rows by the end of the segment).
+LIVE_SEGMENT_S = 600.0
 
 
 class LoopLike(Protocol):
@@ -95,8 +106,9 @@ class SurfaceFault:
     FLOAT = 4         #: floats free
     HARDOVER_UP = 5   #: driven to its upper limit
     HARDOVER_DOWN = 6  #: driven to its lower limit
-    NAMES = {0: "none", 1: "lock", 2: "lock_trim", 3: "stuck", 4: "float",
-             5: "hardover_up", 6: "hardover_down"}
+    NAMES = {NONE: "none", LOCK: "lock", LOCK_TRIM: "lock_trim", STUCK: "stuck",
+             FLOAT: "float", HARDOVER_UP: "hardover_up", HARDOVER_DOWN: "hardover_down"}
+    LOCKS = (LOCK, LOCK_TRIM)  #: the modes that hold the surface at SIM_LOCK_SRVn
 
 
 class GyroFailure:
@@ -105,8 +117,17 @@ class GyroFailure:
     NONE = 0
     OFF = 1    #: reads zero
     STUCK = 2  #: holds its output
-    NAMES = {0: "none", 1: "off", 2: "stuck"}
+    NAMES = {NONE: "none", OFF: "off", STUCK: "stuck"}
 
+
+#: Surface fault modes other than the locks, as :func:`harness.faults.surface_fault_writes`
+#: kinds with their hardover direction.
+_FAULT_KINDS: dict[int, tuple[str, int]] = {
+    SurfaceFault.STUCK: ("stuck", 0),
+    SurfaceFault.FLOAT: ("float", 0),
+    SurfaceFault.HARDOVER_UP: ("hardover", 1),
+    SurfaceFault.HARDOVER_DOWN: ("hardover", -1),
+}
 
 #: Extra property values the telemetry messages need besides the recorder columns.
 _EXTRA: dict[str, P.Property] = {
@@ -358,7 +379,7 @@ class Vehicle:
         sp = P.surface[surface]
         if self.read(sp.fault_lock) >= 0.5:
             mode = self._overrides.surface_mode.get(surface, SurfaceFault.LOCK)
-            return mode if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM) else 1
+            return mode if mode in SurfaceFault.LOCKS else SurfaceFault.LOCK
         if self.read(sp.fault_stuck) >= 0.5:
             return SurfaceFault.STUCK
         if self.read(sp.fault_float) >= 0.5:
@@ -378,13 +399,12 @@ class Vehicle:
 
     def lock_target_rad(self, surface: str, mode: int, angle_deg: float) -> float:
         """Absolute lock position of a lock mode and angle parameter."""
-        if mode == SurfaceFault.LOCK_TRIM:
-            return self.read(P.surface[surface].trim_rad) + math.radians(angle_deg)
-        return math.radians(angle_deg)
+        relative_to = "trim" if mode == SurfaceFault.LOCK_TRIM else "absolute"
+        return lock_angle_rad(angle_deg, relative_to, self.read(P.surface[surface].trim_rad))
 
     def check_lock(self, surface: str, mode: int, angle_deg: float) -> str | None:
         """Why a lock is impossible (outside the position limits), or None."""
-        if mode not in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
+        if mode not in SurfaceFault.LOCKS:
             return None
         target = self.lock_target_rad(surface, mode, angle_deg)
         lo, hi = self.surface_limits_rad(surface)
@@ -395,18 +415,20 @@ class Vehicle:
 
     def set_surface_mode(self, surface: str, mode: int) -> None:
         """Apply a ``SIM_FAIL_SRVn`` mode to a surface (clears its other modes)."""
-        sp = P.surface[surface]
         old = self.surface_mode(surface)
-        if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
-            angle = self._overrides.lock_deg.get(surface, 0.0)
-            self.write(sp.fault_lock_angle_rad, self.lock_target_rad(surface, mode, angle))
-        self.write(sp.fault_lock, 1.0 if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM)
-                   else 0.0)
-        self.write(sp.fault_stuck, 1.0 if mode == SurfaceFault.STUCK else 0.0)
-        self.write(sp.fault_float, 1.0 if mode == SurfaceFault.FLOAT else 0.0)
-        hardover = {SurfaceFault.HARDOVER_UP: 1.0, SurfaceFault.HARDOVER_DOWN: -1.0}
-        self.write(sp.fault_hardover, hardover.get(mode, 0.0))
+        writes = surface_mode_clear_writes(surface)
+        if mode in SurfaceFault.LOCKS:
+            angle_deg = self._overrides.lock_deg.get(surface, 0.0)
+            writes += surface_fault_writes(
+                "lock", surface, angle_rad=self.lock_target_rad(surface, mode, angle_deg))
+        elif mode in _FAULT_KINDS:
+            kind, direction = _FAULT_KINDS[mode]
+            writes += surface_fault_writes(kind, surface, direction=direction)
+        apply_writes(writes, self.write)
         self._overrides.surface_mode[surface] = mode
+        self._note_surface_mode(surface, old, mode)
+
+    def _note_surface_mode(self, surface: str, old: int, mode: int) -> None:
         if mode != old:
             name = SurfaceFault.NAMES.get(mode, str(mode))
             state = "off" if mode == SurfaceFault.NONE else f"on ({name})"
@@ -416,9 +438,10 @@ class Vehicle:
         """Set the lock angle parameter; moves the surface now if it is locked."""
         self._overrides.lock_deg[surface] = angle_deg
         mode = self.surface_mode(surface)
-        if mode in (SurfaceFault.LOCK, SurfaceFault.LOCK_TRIM):
-            self.write(P.surface[surface].fault_lock_angle_rad,
-                       self.lock_target_rad(surface, mode, angle_deg))
+        if mode in SurfaceFault.LOCKS:
+            apply_writes(surface_fault_writes(
+                "lock", surface, angle_rad=self.lock_target_rad(surface, mode, angle_deg)),
+                self.write)
 
     def loss_of_effectiveness(self, surface: str) -> float:
         """``SIM_LOE_SRVn``: fraction of the surface's effectiveness lost (0..1)."""
@@ -427,15 +450,21 @@ class Vehicle:
     def set_loss_of_effectiveness(self, surface: str, loss: float) -> None:
         """Set the lost fraction of a surface's effectiveness."""
         old = self.loss_of_effectiveness(surface)
-        self.write(P.surface[surface].fault_effectiveness, 1.0 - loss)
+        apply_writes(surface_fault_writes("loss", surface, effectiveness=1.0 - loss), self.write)
+        self._note_loss(surface, old, loss)
+
+    def _note_loss(self, surface: str, old: float, loss: float) -> None:
         if abs(old - loss) > 1e-9:
             state = "off" if loss == 0.0 else f"on (loss {100 * loss:.0f} %)"
             self.pending_events.append(f"fault {surface} effectiveness {state}")
 
     def clear_surface(self, surface: str) -> None:
         """Remove every fault of a surface."""
-        self.set_surface_mode(surface, SurfaceFault.NONE)
-        self.set_loss_of_effectiveness(surface, 0.0)
+        old_mode, old_loss = self.surface_mode(surface), self.loss_of_effectiveness(surface)
+        apply_writes(surface_clear_writes(surface), self.write)
+        self._overrides.surface_mode[surface] = SurfaceFault.NONE
+        self._note_surface_mode(surface, old_mode, SurfaceFault.NONE)
+        self._note_loss(surface, old_loss, 0.0)
 
     # --- gyros --------------------------------------------------------------------------
     def gyro_mode(self, gyro: str) -> int:
@@ -449,8 +478,10 @@ class Vehicle:
     def set_gyro_mode(self, gyro: str, mode: int) -> None:
         """Apply a gyro failure mode (clears the other one)."""
         old = self.gyro_mode(gyro)
-        self.write(P.gyro_fail_off[gyro], 1.0 if mode == GyroFailure.OFF else 0.0)
-        self.write(P.gyro_fail_stuck[gyro], 1.0 if mode == GyroFailure.STUCK else 0.0)
+        apply_writes(gyro_failure_writes(gyro, GyroFailure.NAMES.get(mode)), self.write)
+        self._note_gyro_mode(gyro, old, mode)
+
+    def _note_gyro_mode(self, gyro: str, old: int, mode: int) -> None:
         if mode != old:
             state = "off" if mode == GyroFailure.NONE else f"on ({GyroFailure.NAMES[mode]})"
             self.pending_events.append(f"fault gyro {gyro} {state}")
@@ -473,10 +504,14 @@ class Vehicle:
 
     def clear_gyro(self, gyro: str) -> None:
         """Remove a gyro's failure; bias and noise back to the card's sensor settings."""
-        self.set_gyro_mode(gyro, GyroFailure.NONE)
+        old = self.gyro_mode(gyro)
         sensors = self.card.sensors
-        self.set_gyro_bias_radps(gyro, math.radians(getattr(sensors.gyro_bias_dps, gyro)))
-        self.set_gyro_noise_radps(gyro, math.radians(getattr(sensors.gyro_noise_dps, gyro)))
+        apply_writes(gyro_clear_writes(
+            gyro,
+            math.radians(getattr(sensors.gyro_bias_dps, gyro)),
+            math.radians(getattr(sensors.gyro_noise_dps, gyro)),
+        ), self.write)
+        self._note_gyro_mode(gyro, old, GyroFailure.NONE)
 
     def gyros_healthy(self) -> bool:
         """False while any gyro failure is on."""

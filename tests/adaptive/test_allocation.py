@@ -111,7 +111,7 @@ def test_unconstrained_shortcut_is_the_qp_answer(model, setup) -> None:
     b, lo, hi, rate = setup
     per_psf = b / QBAR_PSF
     alloc = Allocator(np.array([1.0, 1.0, 2.0, 2.0, 1.0, 1.0]), 1e-3)
-    alloc.prepare_unconstrained(per_psf)
+    alloc.prepare_unconstrained(per_psf, lo, hi, rate * DT_S)
     rng = np.random.default_rng(5)
     saturated_seen = 0
     for _ in range(200):
@@ -121,8 +121,9 @@ def test_unconstrained_shortcut_is_the_qp_answer(model, setup) -> None:
         # half the demands are reachable within one frame, half are not
         reach = rng.uniform(-1.0, 1.0, size=6) * rate * DT_S * (0.5 if _ % 2 else 3.0)
         m = b @ (previous + reach)
-        fast = alloc.solve_scaled(b, QBAR_PSF, m, lower, upper, previous)
+        fast = alloc.solve_scaled(b, QBAR_PSF, m, previous.tolist())
         reference = alloc.solve(b, m, lower, upper, previous)
+        assert isinstance(fast[0], list)
         np.testing.assert_allclose(fast[0], reference[0], atol=1e-7)
         assert fast[1:] == reference[1:]
         saturated_seen += fast[2]
@@ -132,9 +133,7 @@ def test_unconstrained_shortcut_is_the_qp_answer(model, setup) -> None:
 def test_unconstrained_shortcut_with_a_rank_deficient_model() -> None:
     b = np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 2.0]])
     alloc = Allocator(np.ones(3), 1e-6)
-    alloc.prepare_unconstrained(b)
-    x, fallback, saturated = alloc.solve_scaled(
-        b, 1.0, np.array([0.2, 5.0, 0.2]), -np.ones(3), np.ones(3), np.zeros(3)
-    )
+    alloc.prepare_unconstrained(b, -np.ones(3), np.ones(3), np.full(3, 10.0))  # bounds +-1
+    x, fallback, saturated = alloc.solve_scaled(b, 1.0, np.array([0.2, 5.0, 0.2]), [0.0] * 3)
     assert not fallback and not saturated
     np.testing.assert_allclose(x, [0.1, 0.1, 0.1], atol=1e-5)  # pitch is unreachable

@@ -12,7 +12,7 @@ import pytest
 
 import adaptive
 from adaptive.controller import Controller, ControllerConfig
-from adaptive.types import CONTROLLED_SURFACES, SURFACES, Measurements, RateCommand
+from adaptive.types import CONTROLLED_SURFACES, SURFACES, RateCommand
 
 DEG = math.pi / 180.0
 
@@ -121,10 +121,21 @@ def test_non_finite_measurements_hold_commands(model, plant_factory) -> None:
     controller = Controller(model, ControllerConfig())
     plant = plant_factory()
     good = controller.step(plant.measurements(), RateCommand(0.1, 0.0, 0.0))
-    bad_meas = dataclasses.replace(plant.measurements(), p_radps=float("nan"))
-    bad = controller.step(bad_meas, RateCommand(0.1, 0.0, 0.0))
-    assert bad.alloc_fallback
-    assert bad.surface_cmd_rad == good.surface_cmd_rad
+    meas = plant.measurements()
+    positions = list(meas.surface_pos_rad)
+    positions[7] = float("nan")  # a canard: it enters the base moments
+    for bad_meas in (
+        dataclasses.replace(meas, p_radps=float("nan")),
+        dataclasses.replace(meas, qbar_psf=float("nan")),
+        dataclasses.replace(meas, vtrue_fps=float("inf")),
+        dataclasses.replace(meas, surface_pos_rad=tuple(positions)),
+    ):
+        bad = controller.step(bad_meas, RateCommand(0.1, 0.0, 0.0))
+        assert bad.alloc_fallback
+        assert bad.surface_cmd_rad == good.surface_cmd_rad
+    # the control law does not use Mach: a bad Mach is no reason to hold
+    assert not controller.step(dataclasses.replace(meas, mach=float("nan")),
+                               RateCommand(0.1, 0.0, 0.0)).alloc_fallback  # fmt: skip
     bad = controller.step(plant.measurements(), RateCommand(float("inf"), 0.0, 0.0))
     assert bad.alloc_fallback and all(math.isfinite(x) for x in bad.surface_cmd_rad)
 
@@ -149,6 +160,54 @@ def test_config_validation() -> None:
         ControllerConfig(add_steps=50, prune_steps=10)
     with pytest.raises(ValueError, match="unknown derivative keys"):
         Controller(_model_for_validation(), ControllerConfig(onboard_scales={"Clpp": 0.5}))
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"max_nodes": 40.5}, "max_nodes"),
+        ({"max_nodes": 40.0}, "max_nodes"),
+        ({"max_nodes": 0}, "max_nodes"),
+        ({"add_steps": True}, "add_steps"),
+        ({"kp_1ps": (6.0, 6.0)}, "kp_1ps"),
+        ({"kp_1ps": [6.0, 6.0, 6.0]}, "kp_1ps"),
+        ({"ki_1ps2": (9.0, -9.0, 9.0)}, "ki_1ps2"),
+        ({"effort_weights": (1.0,) * 5}, "effort_weights"),
+        ({"fixed_grid_shape": (4, 3.5, 3)}, "fixed_grid_shape"),
+        ({"fixed_grid_shape": (4, 0, 3)}, "fixed_grid_shape"),
+        ({"sigma_radps": 0.0}, "sigma_radps"),
+        ({"gamma": "fast"}, "gamma"),
+        ({"roll_tau_s": float("nan")}, "roll_tau_s"),
+        ({"dt_s": -0.01}, "dt_s"),
+        ({"error_bound_radps": -1.0}, "error_bound_radps"),
+        ({"prune_floor": 1.0}, "prune_floor"),
+        ({"qp_via_qpsolvers": 1.0}, "qp_via_qpsolvers"),
+        ({"onboard_scales": {"Clp": float("inf")}}, "onboard_scales"),
+    ],
+)
+def test_bad_fields_are_rejected_naming_the_field(changes, field: str) -> None:
+    with pytest.raises(ValueError, match=rf"ControllerConfig\.{field}\b") as info:
+        ControllerConfig(**changes)
+    assert "\n" not in str(info.value)
+
+
+def test_validate_config_rejects_what_the_controller_rejects(model) -> None:
+    from adaptive.controller import validate_config
+
+    validate_config(model, ControllerConfig())
+    for mode in ("di", "di+rbf"):
+        validate_config(model, ControllerConfig(mode=mode))
+    bad = {
+        "qp_solver": ControllerConfig(qp_solver="nosuch"),
+        "onboard_scales": ControllerConfig(onboard_scales={"Clpp": 0.5}),
+    }
+    for field, config in bad.items():
+        with pytest.raises(ValueError, match=field) as checked:
+            validate_config(model, config)
+        with pytest.raises(ValueError) as built:
+            Controller(model, config)
+        assert str(checked.value) == str(built.value)
+        assert "\n" not in str(checked.value)
 
 
 def _model_for_validation():
@@ -191,17 +250,20 @@ def test_adaptive_imports_neither_jsbsim_nor_harness() -> None:
                 assert root not in {"jsbsim", "harness"}, f"{path.name} imports {name}"
 
 
-def test_surface_names_match_the_harness_catalog() -> None:
+def test_names_match_their_sources() -> None:
+    """adaptive repeats names it may not import: each copy equals its source."""
+    from adaptive import types
+    from aircraft import table
     from harness import properties
+    from harness.cards import schema
 
-    assert SURFACES == properties.SURFACES
-    assert CONTROLLED_SURFACES == properties.CONTROLLED_SURFACES
-
-
-def test_measurements_finite_check() -> None:
-    meas = Measurements(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 900.0, 445.0, 0.9, (0.0,) * 8)
-    assert meas.is_finite()
-    assert not dataclasses.replace(meas, qbar_psf=float("nan")).is_finite()
+    assert types.SURFACES == table.SURFACES == properties.SURFACES
+    assert types.CONTROLLED_SURFACES == properties.CONTROLLED_SURFACES
+    assert types.SCHEDULED_SURFACES == properties.SURFACES[len(properties.CONTROLLED_SURFACES) :]
+    assert types.AXES == properties.AXES
+    assert types.BASE_DERIVATIVES == table.BASE_KEYS
+    assert types.SURFACE_DERIVATIVE_PREFIXES == table.SURFACE_COEFFS
+    assert types.derivative_keys() == schema.DERIVATIVE_KEYS
 
 
 def test_reconfigure_keeps_learnt_nodes_when_only_learning_parameters_change(

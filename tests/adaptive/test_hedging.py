@@ -52,7 +52,7 @@ def test_hedge_zero_unsaturated_and_nonzero_saturated(parts) -> None:
         lower, upper = frame_bounds(previous, lo, hi, rate * DT_S)
         x, _, _ = alloc.solve(b, m, lower, upper, previous)
         previous = x
-        return hedge_radps2(m, b, act.advance(x))
+        return np.array(hedge_radps2(m, b, act.advance(x)))
 
     small = np.array([0.3, -0.2, 0.05])
     for _ in range(300):  # held demand, actuators settled, nothing at a limit
@@ -69,4 +69,4 @@ def test_hedge_zero_unsaturated_and_nonzero_saturated(parts) -> None:
     previous = np.zeros(6)
     h = frame(small)
     assert h[0] > 0.5 * small[0]
-    assert math.isfinite(float(h.sum()))
+    assert all(math.isfinite(x) for x in h)

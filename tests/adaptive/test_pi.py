@@ -46,4 +46,3 @@ def test_integrator_clamp_and_conditional_integration() -> None:
     # demand -Ki * integral) is not integrated, a positive one (backing off) is
     pi.advance((-0.5, 0.5, -0.5), (2.0, 2.0, 0.0), 0.01)
     assert pi.integral_rad == pytest.approx([0.0, 0.005, -0.005])
-    assert pi.correction_radps2(1, 0.0) == pytest.approx(-9.0 * 0.005)

@@ -84,3 +84,70 @@ def test_serve_fly_card_prints_the_verdict_of_harness_run():
     assert proc.returncode == 0, proc.stderr
     assert "card nominal start" in proc.stdout
     assert f"card nominal end: {ran['verdict']}" in proc.stdout
+
+
+# --- file options are checked before anything is flown ------------------------------------
+# In-process through the real CLI; --duration bounds the run should a check ever let it fly.
+_SERVE_NOWHERE = ["serve", "--out", "none", "--listen", "udpin:127.0.0.1:0", "--quiet",
+                  "--duration", "1"]
+
+
+def _serve_in_process(capsys, *args: str) -> tuple[int, str, list[str]]:
+    from harness import cli
+
+    rc = cli.main([*_SERVE_NOWHERE, *args])
+    out, err = capsys.readouterr()
+    return rc, out, err.strip().splitlines()
+
+
+@pytest.mark.parametrize("where", ["under_a_file", "is_a_file"])
+def test_serve_with_a_bad_telemetry_folder_is_one_line_and_flies_nothing(tmp_path, capsys,
+                                                                          where):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    folder = blocker / "tel" if where == "under_a_file" else blocker
+    tlog = tmp_path / "serve.tlog"
+    rc, out, lines = _serve_in_process(capsys, "--telemetry", str(folder), "--tlog", str(tlog))
+    assert rc == 2
+    assert len(lines) == 1 and "error: --telemetry" in lines[0] and str(folder) in lines[0]
+    assert "Traceback" not in lines[0]
+    assert out == ""            # no "listening on", no "flying": nothing was flown
+    assert not tlog.exists()    # nor any file opened
+
+
+@pytest.mark.parametrize("where", ["under_a_file", "is_a_folder"])
+def test_serve_with_a_bad_tlog_names_tlog_and_flies_nothing(tmp_path, capsys, where):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    tlog = blocker / "serve.tlog" if where == "under_a_file" else tmp_path
+    tel_dir = tmp_path / "tel"
+    rc, out, lines = _serve_in_process(capsys, "--tlog", str(tlog), "--telemetry", str(tel_dir))
+    assert rc == 2
+    assert len(lines) == 1 and "error: --tlog" in lines[0] and str(tlog) in lines[0]
+    assert "cannot open links" not in lines[0]
+    assert out == ""
+    assert not (tel_dir / "telemetry.parquet").exists()
+
+
+def test_serve_writes_the_telemetry_and_tlog_it_was_given(tmp_path, capsys):
+    from harness.record import read_telemetry
+
+    tel_dir = tmp_path / "new" / "tel"     # created by serve
+    tlog = tmp_path / "serve.tlog"
+    rc, out, lines = _serve_in_process(capsys, "--telemetry", str(tel_dir), "--tlog", str(tlog))
+    assert rc == 0, lines
+    assert "flying live" in out
+    tel = read_telemetry(tel_dir / "telemetry.parquet")
+    assert len(tel["time_s"]) == 100       # --duration 1 at the 100 Hz control rate
+    assert tlog.stat().st_size > 0
+
+
+def test_fly_with_a_bad_tlog_names_tlog(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    proc = _harness("fly", "nominal", "--connect", "udpin:127.0.0.1:0", "--out",
+                    str(tmp_path / "out"), "--tlog", str(blocker / "fly.tlog"),
+                    "--timeout", "1")
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "error: --tlog" in lines[0] and "--connect" not in lines[0]

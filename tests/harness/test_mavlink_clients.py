@@ -10,19 +10,19 @@ from __future__ import annotations
 import time
 
 import pytest
+
+# MAVSDK-Python is in the [test] extra: imported plainly, so a missing client fails the
+# suite instead of skipping the one test of a client we did not write.
+from mavsdk import ComponentType, Configuration, Mavsdk
+from mavsdk.plugins.failure import Failure, FailureError, FailureType, FailureUnit
+from mavsdk.plugins.param import Param
+from mavsdk.plugins.telemetry import Telemetry
 from pymavlink.dialects.v20 import common as M
 
 from harness.mavlink.ground import INT32, GroundStation, ServeProcess
 
-mavsdk = pytest.importorskip("mavsdk", reason="MAVSDK-Python is in the test extra")
-
 
 def test_mavsdk_connects_reads_sets_a_parameter_and_injects_a_failure():
-    from mavsdk import ComponentType, Configuration, Mavsdk
-    from mavsdk.plugins.failure import Failure, FailureError, FailureType, FailureUnit
-    from mavsdk.plugins.param import Param
-    from mavsdk.plugins.telemetry import Telemetry
-
     with ServeProcess() as serve:
         sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
         try:

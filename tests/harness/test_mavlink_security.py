@@ -227,3 +227,35 @@ def test_tlog_and_telemetry_file_are_written_on_sigterm(tmp_path: Path):
     assert set(TELEMETRY_COLUMNS) <= set(tel)
     assert len(tel["time_s"]) > 50
     assert (tel["time_s"][1:] > tel["time_s"][:-1]).all()
+
+
+def test_a_telemetry_write_that_fails_in_flight_keeps_flying_and_loses_no_row(tmp_path: Path):
+    from harness.mavlink.bridge import Bridge, BridgeOptions
+    from harness.mavlink.links import parse_endpoint
+    from harness.mavlink.vehicle import Vehicle
+    from harness.record import TELEMETRY_FILE
+
+    tel_dir = tmp_path / "tel"
+    tel_dir.mkdir()
+    texts: list[str] = []
+    bridge = Bridge(Vehicle(), BridgeOptions([parse_endpoint("udpin:127.0.0.1:0")],
+                                             telemetry_dir=tel_dir),
+                    on_text=lambda _t, _s, text: texts.append(text))
+    try:
+        for _ in range(5):
+            bridge.frame()
+        tel_dir.rmdir()
+        tel_dir.write_text("the folder is gone")   # the periodic write now fails
+        bridge.frame(time.monotonic() + 3600.0)      # long after the last write: one is due
+        assert any(f"{TELEMETRY_FILE} not written" in t for t in texts), texts
+        for _ in range(5):
+            bridge.frame()                           # still flying
+        with pytest.raises(OSError):
+            bridge.flush_telemetry()
+        tel_dir.unlink()
+        tel_dir.mkdir()                               # the folder is back: every row is written
+    finally:
+        bridge.close()
+    tel = read_telemetry(tel_dir / TELEMETRY_FILE)
+    assert len(tel["time_s"]) == 11
+    assert (tel["time_s"][1:] > tel["time_s"][:-1]).all()
