@@ -100,6 +100,13 @@ def _telemetry_columns(card: Card) -> tuple[str, ...]:
     return TELEMETRY_COLUMNS + tuple(card.record.extra_signals)
 
 
+def _pilot_inputs(card: Card) -> np.ndarray:
+    t_s = card.frame_times_s()
+    rates = np.stack(card.rate_commands_radps(t_s), axis=1)
+    sticks = np.stack(card.stick_inputs_norm(t_s), axis=1)
+    return np.concatenate([rates, sticks], axis=1)
+
+
 class _AbortLimits:
     """A card's abort limits, checked against the truth values of one frame."""
 
@@ -178,15 +185,9 @@ class ClosedLoop:
         self.controller = Controller(self.model, controller_config(card))
         self.timeline = FaultTimeline(card, self.trim.surface_pos_rad, self.seed)
 
-        t_s = card.frame_times_s()
-        # per frame: rate commands (p, q, r) and stick inputs (lat, lon, pedal), one row
-        self._pilot_inputs = np.concatenate(
-            [
-                np.stack(card.rate_commands_radps(t_s), axis=1),
-                np.stack(card.stick_inputs_norm(t_s), axis=1),
-            ],
-            axis=1,
-        )
+        # per frame: rate commands (p, q, r) and stick inputs (lat, lon, pedal), one row;
+        # a live loop takes its pilot inputs from the tree instead
+        self._pilot_inputs = None if live else _pilot_inputs(card)
         self.recorder = Recorder(
             _telemetry_columns(card), self.frame_count // self.record_every + 1
         )

@@ -25,7 +25,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from harness.properties import AXES, CONTROLLED_SURFACES
+from harness.properties import AXES, SURFACES
 from harness.record import TELEMETRY_FILE, read_telemetry
 
 RAD_TO_DEG = 180.0 / math.pi
@@ -156,12 +156,31 @@ def _plot_lines(ax: Any, runs: Runs, column: str,
 Runs = Sequence[tuple[str, Mapping[str, np.ndarray]]]
 
 
-def rate_tracking_figure(runs: Runs, title: str) -> Figure:
-    """Rate per axis for each run overlaid, with its reference (dotted) and the command."""
+Windows = Mapping[str, tuple[float, float]]
+
+
+def _shade(ax: Any, windows: Windows | None) -> None:
+    for start_s, end_s in (windows or {}).values():
+        ax.axvspan(start_s, end_s, color="0.92", zorder=0)
+
+
+def rate_tracking_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
+    """Rate per axis for each run overlaid, with its reference (dotted) and the command.
+
+    Parameters
+    ----------
+    runs : sequence of (label, telemetry)
+        The runs to overlay.
+    title : str
+        Figure title.
+    windows : mapping of str to (start_s, end_s), optional
+        Fault windows to shade.
+    """
     fig = figure(11, 7.5)
     axes = fig.subplots(3, 1, sharex=True)
     for ax, axis in zip(axes, AXES, strict=True):
         letter = RATE_LETTER[axis]
+        _shade(ax, windows)
         first = runs[0][1]
         if f"{letter}_cmd_radps" in first:
             ax.plot(first["time_s"], first[f"{letter}_cmd_radps"] * RAD_TO_DEG, "--",
@@ -177,12 +196,14 @@ def rate_tracking_figure(runs: Runs, title: str) -> Figure:
     return fig
 
 
-def tracking_error_figure(runs: Runs, title: str) -> Figure:
-    """Tracking error (measured - reference) per axis, runs overlaid."""
+def tracking_error_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
+    """Tracking error (measured - reference) per axis, runs overlaid (see
+    :func:`rate_tracking_figure` for the parameters)."""
     fig = figure(11, 6)
     axes = fig.subplots(3, 1, sharex=True)
     for ax, axis in zip(axes, AXES, strict=True):
         letter = RATE_LETTER[axis]
+        _shade(ax, windows)
         _plot_lines(ax, runs, f"{letter}_err_radps", RAD_TO_DEG)
         for bound in (-1.0, 1.0):
             ax.axhline(bound, color="0.5", lw=0.8, ls="--")
@@ -194,12 +215,25 @@ def tracking_error_figure(runs: Runs, title: str) -> Figure:
     return fig
 
 
-def surfaces_figure(runs: Runs, title: str) -> Figure:
-    """Position of each controlled surface, runs overlaid."""
-    fig = figure(11, 7)
-    axes = fig.subplots(3, 2, sharex=True).ravel()
-    for ax, surface in zip(axes, CONTROLLED_SURFACES, strict=True):
+def surfaces_figure(
+    runs: Runs,
+    title: str,
+    windows: Windows | None = None,
+    limits_deg: Mapping[str, tuple[float, float]] | None = None,
+) -> Figure:
+    """Position of every surface, runs overlaid; for a single run also its command
+    (dotted), and the position limits (dashed red) when given."""
+    fig = figure(11, 8.5)
+    axes = fig.subplots(4, 2, sharex=True).ravel()
+    for ax, surface in zip(axes, SURFACES, strict=True):
+        _shade(ax, windows)
+        if len(runs) == 1 and f"{surface}_cmd_rad" in runs[0][1]:
+            tel = runs[0][1]
+            ax.plot(tel["time_s"], tel[f"{surface}_cmd_rad"] * RAD_TO_DEG, ":", color="0.5",
+                    lw=0.9, label="command")
         _plot_lines(ax, runs, f"{surface}_pos_rad", RAD_TO_DEG)
+        for bound in (limits_deg or {}).get(surface, ()):
+            ax.axhline(bound, color="C3", lw=0.8, ls="--")
         ax.set_ylabel(f"{surface} [deg]", fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[0].set_title(f"{title}: surface positions")
@@ -209,11 +243,14 @@ def surfaces_figure(runs: Runs, title: str) -> Figure:
     return fig
 
 
-def network_figure(runs: Runs, title: str) -> Figure:
-    """Network contribution and node count per axis, runs overlaid."""
+def network_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
+    """Network contribution and node count per axis, runs overlaid (see
+    :func:`rate_tracking_figure` for the parameters)."""
     fig = figure(11, 7)
     axes = fig.subplots(3, 2, sharex=True)
     for row, axis in enumerate(AXES):
+        for ax in axes[row]:
+            _shade(ax, windows)
         _plot_lines(axes[row, 0], runs, f"{axis}_net_out_radps2", RAD_TO_DEG)
         axes[row, 0].set_ylabel(f"{axis} net out [deg/s²]", fontsize=8)
         _plot_lines(axes[row, 1], runs, f"{axis}_node_count", 1.0, style="-")

@@ -43,7 +43,7 @@ def test_onboard_moments_match_jsbsim_in_a_rolling_maneuver() -> None:
             get(props.beta_rad), get(props.vtrue_fps), qbar, positions,
         )  # fmt: skip
         control = [0.0, 0.0, 0.0]
-        for name, pos in zip(SURFACES[:6], positions[:6], strict=True):
+        for name, pos in zip(CONTROLLED_SURFACES, positions[:6], strict=True):
             cl, _cm, cn = model.effectiveness[name]
             control[0] += qbar * s * b * cl * pos
             control[2] += qbar * s * b * cn * pos
