@@ -198,7 +198,13 @@ def _disturbance_events(card: Card) -> list[TimelineEvent]:
 
 
 def initial_writes(card: Card) -> tuple[PropertyWrite, ...]:
-    """Writes that set a card's plant uncertainties and sensor settings before the run."""
+    """Writes that set a card's plant uncertainties and sensor settings before the run.
+
+    Parameters
+    ----------
+    card : Card
+        The card: its plant derivative scales and gyro noise and bias.
+    """
     writes = [
         PropertyWrite(props.derivative_scale(key), scale)
         for key, scale in card.plant.derivative_scales.items()

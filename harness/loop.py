@@ -35,7 +35,17 @@ class ConfigError(ValueError):
 
 
 def controller_config(card: Card) -> ControllerConfig:
-    """The controller configuration a card asks for.
+    """The controller configuration a card asks for, validated against the onboard model.
+
+    Parameters
+    ----------
+    card : Card
+        The card: its controller mode, parameter overrides (lists for per-axis values)
+        and onboard-model scales; the controller rate sets ``dt_s``.
+
+    Returns
+    -------
+    ControllerConfig
 
     Raises
     ------

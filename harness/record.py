@@ -59,7 +59,15 @@ class Recorder:
 
 
 def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
-    """Write named columns to a Parquet file (atomically: temp file, then rename)."""
+    """Write named columns to a Parquet file (atomically: temp file, then rename).
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    arrays : mapping of str to numpy.ndarray
+        Column name (units in the name) to values, all of one length; stored as float64.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     table = pa.table(
@@ -72,7 +80,13 @@ def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
 
 
 def read_telemetry(path: Path) -> dict[str, np.ndarray]:
-    """Read a telemetry Parquet file into a mapping of column name to float64 array."""
+    """Read a telemetry Parquet file into a mapping of column name to float64 array.
+
+    Parameters
+    ----------
+    path : Path
+        A file written by :func:`write_telemetry`.
+    """
     table = pq.read_table(Path(path))
     return {name: table.column(name).to_numpy() for name in table.column_names}
 
