@@ -291,15 +291,10 @@ def run_values(result: Mapping[str, Any]) -> dict[str, float]:
     if metrics is None:
         return {}
     derived = run_row_values(metrics)
-    errs = [derived[f"err_{a}_dps"] for a in AXES if derived[f"err_{a}_dps"] is not None]
-    nodes = [derived[f"nodes_{a}_max"] for a in AXES if derived[f"nodes_{a}_max"] is not None]
     values: dict[str, float] = {}
-    if errs:
-        values["err_max_dps"] = max(errs)
-    if nodes:
-        values["nodes_max"] = float(max(nodes))
-    for key, value in derived.items():
-        if isinstance(value, int | float) and key != "realtime_factor":
+    for key in ("err_max_dps", "nodes_max", *derived):  # the two summaries first
+        value = derived[key]
+        if isinstance(value, int | float) and key != "realtime_factor" and key not in values:
             values[key] = float(value)
     for key, value in flatten_metrics(metrics).items():
         constant = key.endswith(".limit") or key == "duration_s"

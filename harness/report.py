@@ -281,7 +281,8 @@ def run_row_values(metrics: Mapping[str, Any] | None) -> dict[str, Any]:
 
     ``err_<axis>_dps`` is the largest ``max_error_dps`` of that axis over the windows of the
     card's rate-error criteria (those in deg/s; all windows when there are none): each
-    criterion's window starts after its convergence time.
+    criterion's window starts after its convergence time. ``err_max_dps`` and ``nodes_max``
+    are the largest over the three axes.
     """
     values: dict[str, Any] = {}
     metrics = metrics or {}
@@ -297,6 +298,10 @@ def run_row_values(metrics: Mapping[str, Any] | None) -> dict[str, Any]:
         counts = (metrics.get("node_count") or {}).get(axis) or {}
         values[f"nodes_{axis}_max"] = counts.get("max")
         values[f"nodes_{axis}_final"] = counts.get("final")
+    errs = [values[f"err_{a}_dps"] for a in AXES if values[f"err_{a}_dps"] is not None]
+    nodes = [values[f"nodes_{a}_max"] for a in AXES if values[f"nodes_{a}_max"] is not None]
+    values["err_max_dps"] = max(errs) if errs else None
+    values["nodes_max"] = max(nodes) if nodes else None
     values["time_saturated_s"] = metrics.get("time_saturated_s")
     values["realtime_factor"] = metrics.get("realtime_factor")
     return values

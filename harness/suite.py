@@ -58,7 +58,6 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from adaptive.controller import MODES
 from harness.baseline import Tolerance, flatten_metrics
 from harness.cli import UserError
-from harness.properties import AXES
 
 #: The card field that selects the controller (the suite's ``controllers:`` sets it).
 CONTROLLER_MODE_PATH = "controller.mode"
@@ -430,10 +429,6 @@ def run_metric(record: Mapping[str, Any], metric: str) -> float | str | None:
     if metrics is None:
         return None
     derived = run_row_values(metrics)
-    errs = [derived[f"err_{a}_dps"] for a in AXES if derived[f"err_{a}_dps"] is not None]
-    nodes = [derived[f"nodes_{a}_max"] for a in AXES if derived[f"nodes_{a}_max"] is not None]
-    derived["err_max_dps"] = max(errs) if errs else None
-    derived["nodes_max"] = max(nodes) if nodes else None
     if metric in derived:
         value = derived[metric]
     else:
