@@ -58,10 +58,10 @@ DEFAULT_CARD: dict[str, Any] = {
     "duration_s": 60.0,
 }
 #: A piloted loop flies segments of this length; at the end of one the card is reloaded at
-#: its initial conditions. The closed loop preallocates per segment and keeps every frame,
-#: so a long segment costs memory on every load (3600 s: about 20 MB more resident at load
-#: than 600 s, and up to 150 MB of recorder rows by the end of the segment).
-LIVE_SEGMENT_S = 600.0
+#: its initial conditions. A live loop precomputes no pilot inputs and its recorder rows are
+#: only touched as they are flown (about 42 kB per simulated second, up to 150 MB by the end
+#: of a segment); resident memory at load was the same for 600 s and 3600 s segments.
+LIVE_SEGMENT_S = 3600.0
 
 
 class LoopLike(Protocol):
