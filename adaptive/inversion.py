@@ -24,6 +24,7 @@ the onboard model only, e.g. ``{"Clp": 0.5}`` for the wrong-Clp case of Sec. VI.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 import numpy as np
@@ -94,19 +95,7 @@ def scaled_model(model: OnboardModel, scales: Mapping[str, float]) -> OnboardMod
         )
         for name, (cl, cm, cn) in model.effectiveness.items()
     }
-    return OnboardModel(
-        ixx_slugft2=model.ixx_slugft2,
-        iyy_slugft2=model.iyy_slugft2,
-        izz_slugft2=model.izz_slugft2,
-        ixz_slugft2=model.ixz_slugft2,
-        wing_area_ft2=model.wing_area_ft2,
-        span_ft=model.span_ft,
-        chord_ft=model.chord_ft,
-        base=base,
-        effectiveness=effectiveness,
-        limits=model.limits,
-        surfaces=model.surfaces,
-    )
+    return dataclasses.replace(model, base=base, effectiveness=effectiveness)
 
 
 class Inversion:
