@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from adaptive.controller import Controller, ControllerConfig, validate_config
 from adaptive.types import ControlOutput, Measurements, RateCommand
 from harness import properties as props
-from harness.cards import Card, stick_to_rate_commands_radps
+from harness.cards import AbortLimits, Card, stick_to_rate_commands_radps
 from harness.cards.schema import TELEMETRY_COLUMNS
 from harness.faults import FaultTimeline, apply_writes, initial_writes
 from harness.onboard import onboard_model
@@ -117,43 +118,39 @@ def _pilot_inputs(card: Card) -> np.ndarray:
     return np.concatenate([rates, sticks], axis=1)
 
 
+@dataclass(frozen=True)
 class _AbortLimits:
     """A card's abort limits, checked against the truth values of one frame."""
 
-    __slots__ = ("alpha_min_deg", "alpha_max_deg", "nz_min_g", "nz_max_g", "rate_max_dps",
-                 "rate_max_radps", "alt_min_ft", "alt_max_ft", "vtrue_min_fps")  # fmt: skip
+    limits: AbortLimits
+    rate_max_radps: float
 
     @classmethod
     def of(cls, card: Card) -> _AbortLimits:
-        lim = card.abort
-        limits = cls()
-        for name in cls.__slots__:
-            if name != "rate_max_radps":
-                setattr(limits, name, getattr(lim, name))
-        limits.rate_max_radps = math.radians(lim.rate_max_dps)
-        return limits
+        return cls(card.abort, math.radians(card.abort.rate_max_dps))
 
     def violation(self, truth: list[float]) -> str | None:
         """Why the state ``truth`` (the loop's truth values, in order) is outside the limits,
         or None when it is inside."""
         p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = truth
+        lim = self.limits
         finite = (p, q, r, alpha, beta, phi, theta, alt, vt, nz)
         # a sum is finite only when every term is: the full check only when it is not
         if not math.isfinite(sum(finite)) and not all(map(math.isfinite, finite)):
             return "state is not finite (NaN or infinite)"
         alpha_deg = math.degrees(alpha)
-        if not self.alpha_min_deg <= alpha_deg <= self.alpha_max_deg:
+        if not lim.alpha_min_deg <= alpha_deg <= lim.alpha_max_deg:
             return (f"alpha {alpha_deg:.1f} deg outside "
-                    f"[{self.alpha_min_deg}, {self.alpha_max_deg}]")  # fmt: skip
-        if not self.nz_min_g <= nz <= self.nz_max_g:
-            return f"load factor {nz:.2f} g outside [{self.nz_min_g}, {self.nz_max_g}]"
+                    f"[{lim.alpha_min_deg}, {lim.alpha_max_deg}]")  # fmt: skip
+        if not lim.nz_min_g <= nz <= lim.nz_max_g:
+            return f"load factor {nz:.2f} g outside [{lim.nz_min_g}, {lim.nz_max_g}]"
         worst = max(abs(p), abs(q), abs(r))
         if worst > self.rate_max_radps:
-            return f"body rate {math.degrees(worst):.0f} deg/s above {self.rate_max_dps}"
-        if not self.alt_min_ft <= alt <= self.alt_max_ft:
-            return f"altitude {alt:.0f} ft outside [{self.alt_min_ft}, {self.alt_max_ft}]"
-        if vt < self.vtrue_min_fps:
-            return f"airspeed {vt:.0f} ft/s below {self.vtrue_min_fps}"
+            return f"body rate {math.degrees(worst):.0f} deg/s above {lim.rate_max_dps}"
+        if not lim.alt_min_ft <= alt <= lim.alt_max_ft:
+            return f"altitude {alt:.0f} ft outside [{lim.alt_min_ft}, {lim.alt_max_ft}]"
+        if vt < lim.vtrue_min_fps:
+            return f"airspeed {vt:.0f} ft/s below {lim.vtrue_min_fps}"
         return None
 
 
