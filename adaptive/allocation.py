@@ -63,7 +63,19 @@ def frame_bounds(
 
 
 def at_bounds(x: np.ndarray, lower_rad: np.ndarray, upper_rad: np.ndarray) -> bool:
-    """Whether any element of ``x`` is within 1e-7 rad of its bound."""
+    """Whether any element of ``x`` is within 1e-7 rad of its bound.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Deflections, rad.
+    lower_rad, upper_rad : numpy.ndarray
+        Their lower and upper bounds, rad.
+
+    Returns
+    -------
+    bool
+    """
     return bool(
         np.any(x <= lower_rad + _AT_BOUND_TOL_RAD) or np.any(x >= upper_rad - _AT_BOUND_TOL_RAD)
     )
@@ -105,6 +117,11 @@ class Allocator:
         ``"daqp"`` or any solver name qpsolvers knows.
     via_qpsolvers : bool
         Use ``qpsolvers.solve_qp`` even for daqp (slower; for checks).
+
+    Raises
+    ------
+    ValueError
+        When a weight or the gain is not positive, or the solver is not available.
     """
 
     def __init__(
@@ -332,6 +349,21 @@ class Allocator:
         effort_weights: np.ndarray,
     ) -> tuple[np.ndarray, bool]:
         """Clipped weighted pseudo-inverse answer, or the clipped hold vector.
+
+        The hold vector is used when the pseudo-inverse fails or is not finite.
+
+        Parameters
+        ----------
+        b_matrix : numpy.ndarray
+            (3, n) control effectiveness, rad/s^2 per rad.
+        moment_radps2 : numpy.ndarray
+            (3,) angular acceleration asked for, rad/s^2.
+        lower_rad, upper_rad : numpy.ndarray
+            (n,) deflection bounds, rad.
+        hold_rad : numpy.ndarray
+            (n,) deflections to fall back to, rad.
+        effort_weights : numpy.ndarray
+            (n,) effort weights of the pseudo-inverse.
 
         Returns
         -------

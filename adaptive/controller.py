@@ -183,7 +183,18 @@ class ControllerConfig:
         _check_fields(self)
 
     def replace(self, **changes) -> ControllerConfig:
-        """A copy with some fields changed."""
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Field names and their new values (as for :func:`dataclasses.replace`).
+
+        Returns
+        -------
+        ControllerConfig
+            The copy (not validated; see :func:`validate_config`).
+        """
         return dataclasses.replace(self, **changes)
 
 
@@ -241,16 +252,21 @@ class Controller:
     def reconfigure(self, config: ControllerConfig) -> None:
         """Use ``config`` from the next step on.
 
+        References, integrators, actuator model and commands carry over. The networks keep
+        their nodes and weights and take the new learning parameters (gamma, error bound,
+        Na, Nd, prune floor, initial-weight gain); they restart (empty SORBFN, zero-weight
+        fixed grid) when the mode, dt, sigma, node cap or the fixed grid changes.
+
+        Parameters
+        ----------
+        config : ControllerConfig
+            The new configuration; validated now.
+
         Raises
         ------
         ValueError
             Now, not in the next step, if the configuration cannot be used with this
             onboard model (unknown derivative key, unavailable QP solver, ...).
-
-        References, integrators, actuator model and commands carry over. The networks keep
-        their nodes and weights and take the new learning parameters (gamma, error bound,
-        Na, Nd, prune floor, initial-weight gain); they restart (empty SORBFN, zero-weight
-        fixed grid) when the mode, dt, sigma, node cap or the fixed grid changes.
         """
         validate_config(self.model, config)
         self._pending = config
@@ -262,10 +278,18 @@ class Controller:
         measured position; a surface made available again restarts from its measured
         position.
 
+        Parameters
+        ----------
+        surface : str
+            A controlled surface (from ``CONTROLLED_SURFACES``).
+        available : bool
+            Whether the allocator may use it.
+
         Raises
         ------
         ValueError
-            If ``surface`` is not a controlled surface.
+            If ``surface`` is not a controlled surface, or is made available while the
+            onboard model does not allocate it.
         """
         if surface not in CONTROLLED_SURFACES:
             raise ValueError(f"unknown controlled surface {surface!r}; have {CONTROLLED_SURFACES}")
@@ -278,7 +302,22 @@ class Controller:
             self._reinit_mask[index] = available
 
     def surface_available(self, surface: str) -> bool:
-        """Whether ``surface`` is currently allocated."""
+        """Whether ``surface`` is currently allocated.
+
+        Parameters
+        ----------
+        surface : str
+            A controlled surface.
+
+        Returns
+        -------
+        bool
+
+        Raises
+        ------
+        ValueError
+            If ``surface`` is not a controlled surface.
+        """
         return bool(self._available[CONTROLLED_SURFACES.index(surface)])
 
     # --- configuration -----------------------------------------------------------------

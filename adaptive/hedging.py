@@ -56,13 +56,27 @@ class ActuatorModel:
         self.position_rad: list[float] = [0.0] * n
 
     def reset(self, position_rad: np.ndarray) -> None:
-        """Set lag state and position to ``position_rad``, clipped to the position limits."""
+        """Set lag state and position to ``position_rad``, clipped to the position limits.
+
+        Parameters
+        ----------
+        position_rad : numpy.ndarray
+            Per-surface positions, rad.
+        """
         start = np.minimum(np.maximum(position_rad, self.min_rad), self.max_rad).tolist()
         self.lag_state_rad = list(start)
         self.position_rad = list(start)
 
     def hold(self, mask: np.ndarray, position_rad: np.ndarray) -> None:
-        """Force the surfaces in ``mask`` to ``position_rad`` (held surfaces)."""
+        """Force the surfaces in ``mask`` to ``position_rad`` (held surfaces).
+
+        Parameters
+        ----------
+        mask : numpy.ndarray of bool
+            Per surface, True for the surfaces to hold.
+        position_rad : numpy.ndarray
+            Per-surface positions, rad (not clipped); only the masked ones are used.
+        """
         for i in np.flatnonzero(mask).tolist():
             value = float(position_rad[i])
             self.lag_state_rad[i] = value

@@ -134,7 +134,18 @@ class Inversion:
         self._iinv = tuple(float(x) for x in inv.ravel())
 
     def effectiveness_radps2(self, qbar_psf: float) -> np.ndarray:
-        """``I^-1 G(P)``: angular acceleration per rad of each column surface (3 x n)."""
+        """``I^-1 G(P)``: angular acceleration per rad of each column surface (3 x n).
+
+        Parameters
+        ----------
+        qbar_psf : float
+            Dynamic pressure, lbf/ft^2.
+
+        Returns
+        -------
+        numpy.ndarray
+            (3, n) rad/s^2 per rad, columns in the order of ``columns``.
+        """
         return qbar_psf * self._b_per_qbar
 
     def aero_moment_lbfft(
@@ -148,7 +159,29 @@ class Inversion:
         qbar_psf: float,
         surface_pos_rad: tuple[float, ...],
     ) -> tuple[float, float, float]:
-        """Base aerodynamic moments (L, M, N) incl. the measured canard terms (lbf ft)."""
+        """Base aerodynamic moments (L, M, N) incl. the measured canard terms (lbf ft).
+
+        ``Cmq`` and ``Cmadot`` both multiply ``q c / 2V`` (alpha-dot taken as q).
+
+        Parameters
+        ----------
+        p_radps, q_radps, r_radps : float
+            Body rates, rad/s.
+        alpha_rad, beta_rad : float
+            Angle of attack and sideslip, rad.
+        vtrue_fps : float
+            True airspeed, ft/s (bounded below for the rate terms).
+        qbar_psf : float
+            Dynamic pressure, lbf/ft^2.
+        surface_pos_rad : tuple of float
+            Positions of all eight surfaces, SURFACES order, rad; only the scheduled
+            (canard) surfaces are used.
+
+        Returns
+        -------
+        tuple of float
+            ``(L, M, N)``, lbf ft.
+        """
         s, b, c = self._geometry
         v = max(vtrue_fps, _MIN_SPEED_FPS)
         kb = b / (2.0 * v)
@@ -173,7 +206,20 @@ class Inversion:
         r_radps: float,
         moment_lbfft: tuple[float, float, float],
     ) -> tuple[float, float, float]:
-        """``I^-1 (M_aero - w x I w)``: the acceleration with surfaces at zero (rad/s^2)."""
+        """``I^-1 (M_aero - w x I w)``: the acceleration with surfaces at zero (rad/s^2).
+
+        Parameters
+        ----------
+        p_radps, q_radps, r_radps : float
+            Body rates, rad/s.
+        moment_lbfft : tuple of float
+            Aerodynamic moments ``(L, M, N)``, lbf ft (see :meth:`aero_moment_lbfft`).
+
+        Returns
+        -------
+        tuple of float
+            Angular accelerations ``(p', q', r')``, rad/s^2.
+        """
         i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._i
         hx = i00 * p_radps + i01 * q_radps + i02 * r_radps
         hy = i10 * p_radps + i11 * q_radps + i12 * r_radps

@@ -56,6 +56,11 @@ def lyapunov_matrix(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
     numpy.ndarray
         Symmetric positive definite 2x2 matrix. For Kp = 2, Ki = 1 it is
         ``[[1.5, 0.5], [0.5, 0.5]]``.
+
+    Raises
+    ------
+    ValueError
+        When a gain is not positive.
     """
     if not (kp_1ps > 0.0 and ki_1ps2 > 0.0):
         raise ValueError(f"PI gains must be positive (A Hurwitz), got Kp={kp_1ps}, Ki={ki_1ps2}")
@@ -76,6 +81,11 @@ class PIChannels:
         Proportional (1/s) and integral (1/s^2) gains, roll, pitch, yaw.
     integral_limit_rad : tuple of 3 float
         Clamp on the magnitude of each integral of the rate error.
+
+    Raises
+    ------
+    ValueError
+        When a gain or an integral limit is not positive.
     """
 
     def __init__(

@@ -62,6 +62,11 @@ def grid_centers(half_range: tuple[float, ...], shape: tuple[int, ...]) -> np.nd
     -------
     numpy.ndarray
         (prod(shape), len(shape)) centers, first input varying slowest.
+
+    Raises
+    ------
+    ValueError
+        When the lengths differ or a point count is below 1.
     """
     if len(half_range) != len(shape) or any(n < 1 for n in shape):
         raise ValueError("grid: one positive point count per input range")
@@ -103,6 +108,13 @@ class RBFNetworks:
         k_w0: initial weight = k_w0 * e2.
     centers : numpy.ndarray, optional
         (k, input_dim) initial centers, the same for every axis.
+
+    Raises
+    ------
+    ValueError
+        When sigma, gamma or dt is not positive, the error bound is negative, max_nodes is
+        below 1, a self-organizing network does not have 0 < Na < Nd, or there are more
+        initial centers than max_nodes.
     """
 
     def __init__(
@@ -159,6 +171,19 @@ class RBFNetworks:
     ) -> None:
         """Change the learning parameters, keeping nodes and weights.
 
+        Parameters
+        ----------
+        gamma : float
+            Learning-rate denominator, positive.
+        error_bound : float
+            Dead zone on the error norm, >= 0.
+        add_steps, prune_steps : int
+            Na and Nd in steps (0 < Na < Nd for a self-organizing network).
+        prune_floor : float
+            Activation below which a node counts as "about zero".
+        init_weight_gain_1ps : float
+            k_w0, 1/s.
+
         Raises
         ------
         ValueError
@@ -180,7 +205,21 @@ class RBFNetworks:
 
     @classmethod
     def self_organizing_networks(cls, n_axes: int, input_dim: int, **kwargs) -> RBFNetworks:
-        """Empty SORBFNs (keyword arguments as for the class)."""
+        """Empty SORBFNs (keyword arguments as for the class).
+
+        Parameters
+        ----------
+        n_axes : int
+            Number of networks.
+        input_dim : int
+            Input dimension.
+        **kwargs
+            The class' keyword parameters (``sigma``, ``gamma``, ...).
+
+        Returns
+        -------
+        RBFNetworks
+        """
         return cls(n_axes, input_dim, self_organizing=True, **kwargs)
 
     @classmethod
@@ -191,7 +230,24 @@ class RBFNetworks:
         shape: tuple[int, ...],
         **kwargs,
     ) -> RBFNetworks:
-        """Fixed networks with nodes on an even grid (see :func:`grid_centers`)."""
+        """Fixed networks with nodes on an even grid (see :func:`grid_centers`).
+
+        Parameters
+        ----------
+        n_axes : int
+            Number of networks.
+        half_range : tuple of float
+            Half-width of the grid per input (rad/s for body rates).
+        shape : tuple of int
+            Points per input; the input dimension is ``len(shape)``.
+        **kwargs
+            The class' keyword parameters; ``max_nodes`` defaults to the grid size.
+
+        Returns
+        -------
+        RBFNetworks
+            Networks with every grid node at zero weight.
+        """
         centers = grid_centers(half_range, shape)
         kwargs.setdefault("max_nodes", len(centers))
         return cls(n_axes, len(shape), self_organizing=False, centers=centers, **kwargs)
@@ -235,7 +291,17 @@ class RBFNetworks:
                     self._place(axis, center, 0.0)
 
     def node_count(self, axis: int) -> int:
-        """Number of nodes of one axis."""
+        """Number of nodes of one axis.
+
+        Parameters
+        ----------
+        axis : int
+            Axis index (0 roll, 1 pitch, 2 yaw).
+
+        Returns
+        -------
+        int
+        """
         return self._count[axis]
 
     def node_counts(self) -> tuple[int, ...]:
@@ -243,15 +309,44 @@ class RBFNetworks:
         return tuple(self._count)
 
     def centers(self, axis: int) -> np.ndarray:
-        """Centers of one axis's nodes (copy, (k, input_dim))."""
+        """Centers of one axis's nodes (copy, (k, input_dim)).
+
+        Parameters
+        ----------
+        axis : int
+            Axis index.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         return self._centers[axis][self._active[axis]].copy()
 
     def weights(self, axis: int) -> np.ndarray:
-        """Weights of one axis's nodes (copy, (k,)), same order as :meth:`centers`."""
+        """Weights of one axis's nodes (copy, (k,)), same order as :meth:`centers`.
+
+        Parameters
+        ----------
+        axis : int
+            Axis index.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         return self._weights[axis][self._active[axis]].copy()
 
     def add_node(self, axis: int, center: np.ndarray, weight: float) -> None:
         """Add a node by hand (tests, benchmarks, warm starts); not counted as growth.
+
+        Parameters
+        ----------
+        axis : int
+            Axis index.
+        center : numpy.ndarray
+            (input_dim,) center, in input units.
+        weight : float
+            Initial weight.
 
         Raises
         ------
@@ -263,7 +358,18 @@ class RBFNetworks:
         self._place(axis, np.asarray(center, dtype=float), weight)
 
     def evaluate(self, x: np.ndarray) -> np.ndarray:
-        """Network outputs at ``x`` with the current weights, without adapting."""
+        """Network outputs at ``x`` with the current weights, without adapting.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            (input_dim,) input, in input units.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n_axes,) outputs.
+        """
         phi = self._activations(np.asarray(x, dtype=float))
         return np.einsum("ac,ac->a", self._weights, phi)
 

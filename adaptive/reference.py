@@ -20,6 +20,11 @@ class FirstOrderReference:
     ----------
     tau_s : float
         Time constant (s), positive.
+
+    Raises
+    ------
+    ValueError
+        When ``tau_s`` is not positive.
     """
 
     def __init__(self, tau_s: float) -> None:
@@ -29,15 +34,42 @@ class FirstOrderReference:
         self.rate_radps = 0.0
 
     def reset(self, rate_radps: float) -> None:
-        """Start at ``rate_radps`` with zero acceleration."""
+        """Start at ``rate_radps`` with zero acceleration.
+
+        Parameters
+        ----------
+        rate_radps : float
+            Initial reference rate, rad/s.
+        """
         self.rate_radps = rate_radps
 
     def accel_radps2(self, cmd_radps: float) -> float:
-        """Unhedged reference acceleration at the current state (rad/s^2)."""
+        """Unhedged reference acceleration at the current state (rad/s^2).
+
+        Parameters
+        ----------
+        cmd_radps : float
+            Pilot rate command, rad/s.
+
+        Returns
+        -------
+        float
+            ``(cmd - rate) / tau``, rad/s^2.
+        """
         return (cmd_radps - self.rate_radps) / self.tau_s
 
     def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
-        """Integrate one frame (explicit Euler) with the hedge subtracted."""
+        """Integrate one frame (explicit Euler) with the hedge subtracted.
+
+        Parameters
+        ----------
+        cmd_radps : float
+            Pilot rate command, rad/s.
+        hedge_radps2 : float
+            Pseudo-control hedge, rad/s^2.
+        dt_s : float
+            Frame length, s.
+        """
         self.rate_radps += dt_s * (self.accel_radps2(cmd_radps) - hedge_radps2)
 
 
@@ -55,6 +87,11 @@ class SecondOrderReference:
         Natural frequency (rad/s), positive.
     zeta : float
         Damping ratio, positive.
+
+    Raises
+    ------
+    ValueError
+        When ``wn_radps`` or ``zeta`` is not positive.
     """
 
     def __init__(self, wn_radps: float, zeta: float) -> None:
@@ -66,16 +103,44 @@ class SecondOrderReference:
         self.model_accel_radps2 = 0.0
 
     def reset(self, rate_radps: float) -> None:
-        """Start at ``rate_radps`` with zero acceleration."""
+        """Start at ``rate_radps`` with zero acceleration.
+
+        Parameters
+        ----------
+        rate_radps : float
+            Initial reference rate, rad/s.
+        """
         self.rate_radps = rate_radps
         self.model_accel_radps2 = 0.0
 
     def accel_radps2(self, cmd_radps: float) -> float:
-        """Unhedged reference acceleration at the current state (rad/s^2)."""
+        """Unhedged reference acceleration at the current state (rad/s^2).
+
+        Parameters
+        ----------
+        cmd_radps : float
+            Pilot rate command, rad/s; unused here (the acceleration is a state), kept
+            for the common interface.
+
+        Returns
+        -------
+        float
+            The model acceleration state ``a``, rad/s^2.
+        """
         return self.model_accel_radps2
 
     def advance(self, cmd_radps: float, hedge_radps2: float, dt_s: float) -> None:
-        """Integrate one frame (explicit Euler) with the hedge subtracted."""
+        """Integrate one frame (explicit Euler) with the hedge subtracted.
+
+        Parameters
+        ----------
+        cmd_radps : float
+            Pilot rate command, rad/s.
+        hedge_radps2 : float
+            Pseudo-control hedge, rad/s^2 (subtracted from the rate's derivative only).
+        dt_s : float
+            Frame length, s.
+        """
         wn = self.wn_radps
         rate = self.rate_radps
         accel = self.model_accel_radps2
@@ -112,12 +177,24 @@ class ReferenceModels:
         )
 
     def reset(self, rates_radps: tuple[float, float, float]) -> None:
-        """Start every channel at the given rates with zero acceleration."""
+        """Start every channel at the given rates with zero acceleration.
+
+        Parameters
+        ----------
+        rates_radps : tuple of float
+            Initial roll, pitch and yaw reference rates, rad/s.
+        """
         for channel, rate in zip(self.channels, rates_radps, strict=True):
             channel.reset(rate)
 
     def copy_state(self, other: ReferenceModels) -> None:
-        """Take over the states (rates and model accelerations) of ``other``."""
+        """Take over the states (rates and model accelerations) of ``other``.
+
+        Parameters
+        ----------
+        other : ReferenceModels
+            The models to copy from; their time constants and frequencies are not copied.
+        """
         for mine, theirs in zip(self.channels, other.channels, strict=True):
             mine.rate_radps = theirs.rate_radps
             if isinstance(mine, SecondOrderReference) and isinstance(theirs, SecondOrderReference):
@@ -129,7 +206,18 @@ class ReferenceModels:
         return (roll.rate_radps, pitch.rate_radps, yaw.rate_radps)
 
     def accels_radps2(self, cmd_radps: tuple[float, float, float]) -> tuple[float, float, float]:
-        """Unhedged reference accelerations at the current states."""
+        """Unhedged reference accelerations at the current states.
+
+        Parameters
+        ----------
+        cmd_radps : tuple of float
+            Roll, pitch and yaw rate commands, rad/s.
+
+        Returns
+        -------
+        tuple of float
+            Accelerations, rad/s^2.
+        """
         roll, pitch, yaw = self.channels
         return (
             roll.accel_radps2(cmd_radps[0]),
@@ -143,7 +231,17 @@ class ReferenceModels:
         hedge_radps2: tuple[float, float, float],
         dt_s: float,
     ) -> None:
-        """Integrate every channel one frame with its hedge."""
+        """Integrate every channel one frame with its hedge.
+
+        Parameters
+        ----------
+        cmd_radps : tuple of float
+            Roll, pitch and yaw rate commands, rad/s.
+        hedge_radps2 : tuple of float
+            Hedges per axis, rad/s^2.
+        dt_s : float
+            Frame length, s.
+        """
         roll, pitch, yaw = self.channels
         roll.advance(cmd_radps[0], hedge_radps2[0], dt_s)
         pitch.advance(cmd_radps[1], hedge_radps2[1], dt_s)

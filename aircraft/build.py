@@ -73,7 +73,18 @@ DYN_PRESSURE_FACTOR: dict[str | None, str] = {
 
 
 def effective_deflection(surface: str) -> str:
-    """Property of a surface's position times its effectiveness (rad), used by the aero."""
+    """Property of a surface's position times its effectiveness (rad), used by the aero.
+
+    Parameters
+    ----------
+    surface : str
+        Surface name (from ``SURFACES``).
+
+    Returns
+    -------
+    str
+        The JSBSim property path, ``aero/nf15b/<surface>-effective-rad``.
+    """
     return f"aero/nf15b/{_dash(surface)}-effective-rad"
 
 #: Base-derivative state multipliers (None: the constant term).
@@ -113,7 +124,27 @@ def _xyz(parent: ET.Element, tag: str, x: float, y: float, z: float, **attrs: st
 
 
 def base_term(key: str) -> tuple[str, tuple[str, ...]]:
-    """Coefficient family and state multipliers of a base derivative key."""
+    """Coefficient family and state multipliers of a base derivative key.
+
+    Parameters
+    ----------
+    key : str
+        A base derivative key, e.g. ``Cma``, ``Clp``, ``CL0``.
+
+    Returns
+    -------
+    family : str
+        The coefficient, e.g. ``Cm`` (the key's first two characters).
+    multipliers : tuple of str
+        JSBSim properties the derivative multiplies: ``alpha-rad`` for ``a``, the
+        nondimensionalizing factor and the body rate (rad/s) for a rate derivative, none
+        for ``0``.
+
+    Raises
+    ------
+    KeyError
+        When the key's suffix is not a known state.
+    """
     family = key[:2]
     suffix = key[2:]
     return family, STATE_OF[suffix]
@@ -386,7 +417,18 @@ def _external(root: ET.Element) -> None:
 
 
 def generate_xml(table: DerivativeTable | None = None) -> str:
-    """Return the JSBSim model XML for a derivative table (the shipped one by default)."""
+    """Return the JSBSim model XML for a derivative table (the shipped one by default).
+
+    Parameters
+    ----------
+    table : DerivativeTable, optional
+        The table; :func:`aircraft.table.load_table` of the shipped file when omitted.
+
+    Returns
+    -------
+    str
+        The XML document.
+    """
     t = table if table is not None else load_table()
     root = ET.Element("fdm_config", name="NF-15B", version="2.0", release="ALPHA")
     root.append(ET.Comment(f" {HEADER} "))
@@ -412,7 +454,18 @@ def model_path() -> Path:
 
 
 def is_current(path: Path | None = None) -> bool:
-    """True when the XML at ``path`` (the committed model by default) equals the generated one."""
+    """True when the XML at ``path`` (the committed model by default) equals the generated one.
+
+    Parameters
+    ----------
+    path : Path, optional
+        The model XML to compare; :func:`model_path` when omitted. A missing file is not
+        current.
+
+    Returns
+    -------
+    bool
+    """
     file = path if path is not None else model_path()
     return file.exists() and file.read_text() == generate_xml()
 

@@ -54,7 +54,19 @@ _UNIT_FACTORS: dict[str, float] = {
 
 
 def surface_key(coeff: str, surface: str) -> str:
-    """Derivative key of one surface coefficient, e.g. ``Cm_stab_left``."""
+    """Derivative key of one surface coefficient, e.g. ``Cm_stab_left``.
+
+    Parameters
+    ----------
+    coeff : str
+        Coefficient, one of ``CL CD CY Cl Cm Cn``.
+    surface : str
+        Surface name (from ``SURFACES``).
+
+    Returns
+    -------
+    str
+    """
     return f"{coeff}_{surface}"
 
 
@@ -188,7 +200,23 @@ class DerivativeTable:
     path: Path
 
     def derivative(self, key: str) -> float:
-        """Any derivative by its key (base key or ``<coeff>_<surface>``), per rad."""
+        """Any derivative by its key (base key or ``<coeff>_<surface>``), per rad.
+
+        Parameters
+        ----------
+        key : str
+            A base key (``Cma``, ``Clp``, ...) or a surface key (``Cm_stab_left``); rate
+            derivatives are per rad of the nondimensional rate.
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        KeyError
+            When the key names no derivative of the table.
+        """
         if key in self.base:
             return self.base[key]
         coeff, _, surf = key.partition("_")
@@ -201,7 +229,18 @@ class DerivativeTable:
         )
 
     def canard_gain_at(self, mach: float) -> float:
-        """Canard schedule gain (rad per rad of alpha) at a Mach number, clamped at the ends."""
+        """Canard schedule gain (rad per rad of alpha) at a Mach number, clamped at the ends.
+
+        Parameters
+        ----------
+        mach : float
+            Mach number; linear interpolation between the schedule's breakpoints.
+
+        Returns
+        -------
+        float
+            Gain, rad of canard per rad of alpha.
+        """
         xs, ys = self.canard_mach, self.canard_gain
         if mach <= xs[0]:
             return ys[0]

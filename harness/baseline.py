@@ -61,7 +61,19 @@ class Tolerance:
     rel: float = 0.0
 
     def allowed(self, baseline_value: float) -> float:
-        """The worsening allowed from ``baseline_value``."""
+        """The worsening allowed from ``baseline_value``.
+
+        Parameters
+        ----------
+        baseline_value : float
+            The metric's baseline value.
+
+        Returns
+        -------
+        float
+            The larger of the absolute tolerance and the relative one times
+            ``|baseline_value|``.
+        """
         return max(self.abs, self.rel * abs(baseline_value))
 
     def __str__(self) -> str:
@@ -95,6 +107,11 @@ def parse_tolerance(text: str) -> tuple[str, Tolerance]:
     -------
     tuple of (str, Tolerance)
         The glob pattern over dotted metric names and its tolerance.
+
+    Raises
+    ------
+    BaselineError
+        When the text is not ``PATTERN=abs:X[,rel:Y]`` with finite numbers >= 0.
     """
     pattern, sep, spec = text.partition("=")
     if not sep or not pattern.strip() or not spec.strip():
@@ -117,7 +134,20 @@ def parse_tolerance(text: str) -> tuple[str, Tolerance]:
 
 
 def tolerance_for(metric: str, tolerances: Sequence[tuple[str, Tolerance]]) -> Tolerance:
-    """The tolerance of a dotted metric name: the last matching pattern wins."""
+    """The tolerance of a dotted metric name: the last matching pattern wins.
+
+    Parameters
+    ----------
+    metric : str
+        Dotted metric name (as :func:`flatten_metrics` gives).
+    tolerances : sequence of tuple of (str, Tolerance)
+        ``(fnmatch pattern, tolerance)`` pairs, in order (case-sensitive matching).
+
+    Returns
+    -------
+    Tolerance
+        The last match; the default :class:`Tolerance` when none matches.
+    """
     chosen = Tolerance()
     for pattern, tolerance in tolerances:
         if fnmatch.fnmatchcase(metric, pattern):
@@ -254,7 +284,17 @@ class Comparison:
         return {d.run_id for d in self.regressions}
 
     def for_run(self, run_id: str) -> tuple[MetricDelta, ...]:
-        """The deltas of one run."""
+        """The deltas of one run.
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id.
+
+        Returns
+        -------
+        tuple of MetricDelta
+        """
         return tuple(d for d in self.deltas if d.run_id == run_id)
 
 
@@ -404,6 +444,16 @@ class _BaselineFile(BaseModel):
 def load_baseline(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Read and validate a baseline file.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The baseline JSON file.
+
+    Returns
+    -------
+    dict
+        The validated baseline.
+
     Raises
     ------
     BaselineError
@@ -429,7 +479,21 @@ def load_baseline(path: str | os.PathLike[str]) -> dict[str, Any]:
 def make_baseline(
     results: Mapping[str, tuple[str, Mapping[str, Any] | None]], *, suite: str = ""
 ) -> dict[str, Any]:
-    """Build a baseline from a suite's results (runs without metrics are left out)."""
+    """Build a baseline from a suite's results (runs without metrics are left out).
+
+    Parameters
+    ----------
+    results : mapping of str to tuple of (str, mapping or None)
+        Run id -> (verdict, metrics).
+    suite : str
+        Suite name.
+
+    Returns
+    -------
+    dict
+        The baseline: format, version, suite, creation time (UTC) and flattened metrics
+        per run.
+    """
     runs = {
         run_id: {"verdict": verdict, "metrics": flatten_metrics(metrics)}
         for run_id, (verdict, metrics) in results.items()
@@ -448,6 +512,13 @@ def write_baseline(path: str | os.PathLike[str], baseline: Mapping[str, Any]) ->
     """Write a baseline file atomically (a reader never sees half of it).
 
     Non-finite numbers are written as NaN-free JSON by dropping them from the metrics.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (its folder is created if needed).
+    baseline : mapping
+        A baseline as :func:`make_baseline` builds it.
     """
     path = Path(path)
     clean = dict(baseline)
@@ -466,5 +537,15 @@ def write_baseline(path: str | os.PathLike[str], baseline: Mapping[str, Any]) ->
 
 
 def tolerance_table(tolerances: Iterable[tuple[str, Tolerance]]) -> list[tuple[str, str]]:
-    """(pattern, description) rows for the report, in the order they apply."""
+    """(pattern, description) rows for the report, in the order they apply.
+
+    Parameters
+    ----------
+    tolerances : iterable of tuple of (str, Tolerance)
+        ``(pattern, tolerance)`` pairs.
+
+    Returns
+    -------
+    list of tuple of (str, str)
+    """
     return [(pattern, str(tol)) for pattern, tol in tolerances]

@@ -26,6 +26,11 @@ def bare_steps_per_s(seconds: float) -> float:
     ----------
     seconds : float
         Wall-clock time to measure for (after a short warm-up).
+
+    Returns
+    -------
+    float
+        JSBSim steps per second.
     """
     sim, _ = trimmed(dt_s=1.0 / RATE_HZ)
     sim.step(200)  # warm-up
@@ -50,6 +55,16 @@ def closed_loop_steps_per_s(seconds: float) -> float:
     Everything a run does per frame is in the measurement: sensors, the ``di+sorbfn``
     controller (inversion, networks, allocation, hedging), the fault timeline, writing the
     internals into the tree and recording telemetry. Steps are JSBSim steps, not frames.
+
+    Parameters
+    ----------
+    seconds : float
+        Minimum wall-clock time to measure, s (after a 100-frame warm-up).
+
+    Returns
+    -------
+    float
+        JSBSim steps per second.
     """
     from harness.cards import apply_overrides, load_card, shipped_cards
     from harness.loop import ClosedLoop
@@ -80,6 +95,11 @@ MEASUREMENTS: dict[str, Callable[[float], float]] = {
 
 def measure(seconds: float = 2.0) -> dict[str, float]:
     """Run every measurement and derive ``ratio`` and ``realtime_factor``.
+
+    Parameters
+    ----------
+    seconds : float
+        Wall-clock time of each measurement, s.
 
     Returns
     -------

@@ -135,6 +135,11 @@ def draw_case(card: Any, seed: int, k: int) -> Case:
     Returns
     -------
     Case
+
+    Raises
+    ------
+    ValueError
+        When ``seed`` or ``k`` is negative.
     """
     if seed < 0 or k < 0:
         raise ValueError("seed and k must be non-negative")
@@ -147,7 +152,18 @@ def draw_case(card: Any, seed: int, k: int) -> Case:
 
 
 def run_name(k: int) -> str:
-    """Name of run ``k`` in the campaign folder."""
+    """Name of run ``k`` in the campaign folder.
+
+    Parameters
+    ----------
+    k : int
+        Run index.
+
+    Returns
+    -------
+    str
+        ``run_<k>``, zero-padded to five digits.
+    """
     return f"run_{k:05d}"
 
 
@@ -159,6 +175,22 @@ def _card_digest(path: Path) -> str:
 def prepare_folder(out_dir: Path, card_path: Path, seed: int, overrides: Mapping[str, str]
                    ) -> dict[str, Any]:
     """Create the campaign folder or check that it holds this campaign; return its spec.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The campaign folder.
+    card_path : Path
+        The card file (its content is identified by SHA-256).
+    seed : int
+        Campaign seed.
+    overrides : mapping of str to str
+        The ``--set`` overrides.
+
+    Returns
+    -------
+    dict
+        The spec: the one already in the folder when resuming, else the new one written.
 
     Raises
     ------
@@ -190,7 +222,18 @@ def prepare_folder(out_dir: Path, card_path: Path, seed: int, overrides: Mapping
 
 
 def read_index(out_dir: Path) -> list[dict[str, Any]]:
-    """Lines of the append-only index (a truncated last line is ignored)."""
+    """Lines of the append-only index (a line that is not JSON, e.g. truncated, is skipped).
+
+    Parameters
+    ----------
+    out_dir : Path
+        The campaign folder.
+
+    Returns
+    -------
+    list of dict
+        The index entries in file order; empty when there is no index.
+    """
     path = out_dir / INDEX_FILE
     if not path.exists():
         return []
@@ -204,7 +247,17 @@ def read_index(out_dir: Path) -> list[dict[str, Any]]:
 
 
 def load_results(out_dir: Path) -> dict[int, dict[str, Any]]:
-    """Every run result in the folder, by k (results that cannot be read are skipped)."""
+    """Every run result in the folder, by k (results that cannot be read are skipped).
+
+    Parameters
+    ----------
+    out_dir : Path
+        The campaign folder (results are ``runs/run_*.json``).
+
+    Returns
+    -------
+    dict of int to dict
+    """
     results = {}
     for path in sorted((out_dir / "runs").glob("run_*.json")):
         try:
@@ -216,7 +269,18 @@ def load_results(out_dir: Path) -> dict[int, dict[str, Any]]:
 
 
 def finished_runs(out_dir: Path) -> set[int]:
-    """Runs with a result (metrics): in the index and with a readable result file."""
+    """Runs with a result (metrics): in the index and with a readable result file.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The campaign folder.
+
+    Returns
+    -------
+    set of int
+        Indices ``k`` of the finished runs (``ERROR`` index entries do not count).
+    """
     indexed = {int(e["k"]) for e in read_index(out_dir) if e.get("status") != "ERROR"}
     results = load_results(out_dir)
     return {k for k in indexed if k in results and results[k].get("metrics") is not None}
@@ -273,6 +337,11 @@ def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, flo
     -------
     tuple of float
         (low, high), within [0, 1].
+
+    Raises
+    ------
+    ValueError
+        When ``successes`` is not within 0..n (for n > 0).
     """
     if n == 0:
         return 0.0, 1.0
@@ -286,7 +355,20 @@ def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, flo
 
 
 def run_values(result: Mapping[str, Any]) -> dict[str, float]:
-    """Numeric metrics of one run result: the summaries, then every flattened metric."""
+    """Numeric metrics of one run result: the summaries, then every flattened metric.
+
+    Parameters
+    ----------
+    result : mapping
+        A run result (``runs/run_<k>.json``).
+
+    Returns
+    -------
+    dict of str to float
+        ``err_max_dps`` and ``nodes_max`` first, then the other derived values and the
+        flattened float metrics; limits, ``duration_s`` and ``realtime_factor`` are left out.
+        Empty when the run has no metrics.
+    """
     metrics = result.get("metrics")
     if metrics is None:
         return {}
@@ -304,7 +386,18 @@ def run_values(result: Mapping[str, Any]) -> dict[str, float]:
 
 
 def percentiles(values: Sequence[float]) -> dict[str, float]:
-    """Count, mean and the :data:`PERCENTILES` of the finite values."""
+    """Count, mean and the :data:`PERCENTILES` of the finite values.
+
+    Parameters
+    ----------
+    values : sequence of float
+        Values of one metric across runs.
+
+    Returns
+    -------
+    dict of str to float
+        ``count``, ``non_finite`` and, when a value is finite, ``mean`` and ``p<q>``.
+    """
     data = np.asarray([v for v in values if math.isfinite(v)], dtype=np.float64)
     out: dict[str, float] = {"count": float(data.size),
                              "non_finite": float(len(values) - data.size)}
@@ -320,7 +413,22 @@ _STATUS_RANK = {"ERROR": 0, "ABORTED": 1, "FAIL": 2, "PASS": 3}
 
 def worst_cases(results: Sequence[Mapping[str, Any]], count: int, rank_by: str = "err_max_dps"
                 ) -> list[dict[str, Any]]:
-    """The worst runs: errors, aborts and failures first, then by ``rank_by`` descending."""
+    """The worst runs: errors, aborts and failures first, then by ``rank_by`` descending.
+
+    Parameters
+    ----------
+    results : sequence of mapping
+        Run results.
+    count : int
+        How many to return.
+    rank_by : str
+        Metric (a key of :func:`run_values`) ranking runs of one status; ties by ``k``.
+
+    Returns
+    -------
+    list of dict
+        ``k``, ``status``, ``reason``, ``run_seed``, ``params`` and the key metrics' values.
+    """
     def key(r: Mapping[str, Any]) -> tuple[int, float, int]:
         value = run_values(r).get(rank_by, math.inf)
         return (_STATUS_RANK.get(r["status"], 0), -value if math.isfinite(value) else -math.inf,
@@ -335,7 +443,21 @@ def worst_cases(results: Sequence[Mapping[str, Any]], count: int, rank_by: str =
 
 
 def aggregate(results: Sequence[Mapping[str, Any]], *, worst: int = 10) -> dict[str, Any]:
-    """Campaign statistics of run results (as stored in ``runs/run_<k>.json``)."""
+    """Campaign statistics of run results (as stored in ``runs/run_<k>.json``).
+
+    Parameters
+    ----------
+    results : sequence of mapping
+        Run results.
+    worst : int
+        Number of worst cases to list.
+
+    Returns
+    -------
+    dict
+        ``runs``, ``counts`` per status, ``pass_rate`` (with its 95 % Wilson interval over
+        the runs with a result), ``percentiles`` per metric and ``worst``.
+    """
     counts = {s: sum(r["status"] == s for r in results) for s in ("PASS", "FAIL", "ABORTED",
                                                                     "ERROR")}
     n_valid = len(results) - counts["ERROR"]
@@ -370,7 +492,25 @@ class CampaignResult:
 
 
 def load_campaign_card(card_path: Path, overrides: Mapping[str, str]) -> Any:
-    """Load the card with the ``--set`` overrides; it must declare dispersions."""
+    """Load the card with the ``--set`` overrides.
+
+    Parameters
+    ----------
+    card_path : Path
+        The card file.
+    overrides : mapping of str to str
+        The ``--set`` overrides.
+
+    Returns
+    -------
+    Card
+        The card; whether it declares dispersions is checked by the caller.
+
+    Raises
+    ------
+    CardError
+        When the card or an override does not validate.
+    """
     from harness.cards.loader import apply_overrides, load_card
 
     card = load_card(card_path)
@@ -421,6 +561,13 @@ def run_campaign(
     Returns
     -------
     CampaignResult
+
+    Raises
+    ------
+    UserError
+        On bad arguments (no ``runs`` or ``only``, ``runs`` below 1, negative ``only`` or
+        ``seed``), a card that does not load or declares no dispersions, a folder holding
+        another campaign, or an executor that cannot start.
     """
     overrides = dict(overrides or {})
     if runs is None and only is None:
@@ -555,7 +702,18 @@ def _scatter(results: Sequence[Mapping[str, Any]], parameters: Sequence[str]) ->
 
 
 def describe_distribution(dist: Mapping[str, Any]) -> str:
-    """A distribution of a card's dispersion in words, e.g. ``uniform on [0.8, 1.2)``."""
+    """A distribution of a card's dispersion in words, e.g. ``uniform on [0.8, 1.2)``.
+
+    Parameters
+    ----------
+    dist : mapping
+        A dumped distribution with its ``kind`` (``uniform``, ``normal``, ``choice``).
+
+    Returns
+    -------
+    str
+        The words; an unknown kind is shown as its mapping.
+    """
     kind = dist.get("kind")
     if kind == "uniform":
         return f"uniform on [{dist['low']:g}, {dist['high']:g})"
@@ -567,7 +725,20 @@ def describe_distribution(dist: Mapping[str, Any]) -> str:
 
 
 def render_campaign_report(agg: Mapping[str, Any], results: Sequence[Mapping[str, Any]]) -> str:
-    """The self-contained ``campaign.html`` of an aggregate and its run results."""
+    """The self-contained ``campaign.html`` of an aggregate and its run results.
+
+    Parameters
+    ----------
+    agg : mapping
+        The campaign aggregate (``campaign.json``).
+    results : sequence of mapping
+        The run results aggregated (for histograms and scatter plots).
+
+    Returns
+    -------
+    str
+        The HTML page.
+    """
     rate = agg["pass_rate"]
     low, high = rate["ci95"]
     title = f"Campaign: {agg['card_name']}"
@@ -623,6 +794,19 @@ def measure_throughput(card_path: Path, work_dir: Path, *, runs: int = 4,
     folder under ``work_dir``. ``runs_per_min`` is end to end, as a user sees it (pool
     start, runs, aggregation and ``campaign.html``); ``runs_per_min_executing`` counts only
     from the pool's start to the last result, where the workers' scaling shows.
+
+    Parameters
+    ----------
+    card_path : Path
+        A card with dispersions.
+    work_dir : Path
+        Folder for the campaigns (``bench_w<n>`` each).
+    runs : int
+        Runs per campaign.
+    workers : sequence of int
+        Worker counts to measure; the first is the scaling reference.
+    seed : int
+        Campaign seed.
 
     Returns
     -------

@@ -171,8 +171,25 @@ def _worker_count(workers: int | None) -> int:
 
 
 def workers_for(workers: int | None, n_runs: int) -> int:
-    """Local worker processes for ``n_runs`` runs: as asked (default one per CPU), never
-    more than there are runs."""
+    """Local worker processes for ``n_runs`` runs.
+
+    Parameters
+    ----------
+    workers : int or None
+        Worker processes asked for; None for one per CPU.
+    n_runs : int
+        Runs to execute.
+
+    Returns
+    -------
+    int
+        As asked, never more than there are runs and never fewer than 1.
+
+    Raises
+    ------
+    ValueError
+        When ``workers`` is below 1.
+    """
     return max(1, min(_worker_count(workers), n_runs))
 
 
@@ -252,7 +269,25 @@ class Pool:
         )
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
-        """Submit ``fn(*args)``; see :meth:`concurrent.futures.Executor.submit`."""
+        """Submit ``fn(*args)``; see :meth:`concurrent.futures.Executor.submit`.
+
+        Parameters
+        ----------
+        fn : callable
+            A picklable function (it runs in another process or on a Dask worker).
+        *args
+            Its picklable arguments.
+
+        Returns
+        -------
+        concurrent.futures.Future
+            The call's future.
+
+        Raises
+        ------
+        RuntimeError
+            When the pool is not open (not entered as a context manager, or closed).
+        """
         if self._executor is None:
             raise RuntimeError("the pool is not open; use it as a context manager")
         return self._executor.submit(fn, *args)
@@ -266,7 +301,15 @@ class Pool:
         self._executor = self._new_process_pool()
 
     def close(self, *, cancel: bool = False) -> None:
-        """Shut the executor down (cancelling queued calls when ``cancel``)."""
+        """Shut the executor down and close the Dask client, if any.
+
+        Parameters
+        ----------
+        cancel : bool
+            Do not wait for the calls in flight (used when the ``with`` block raised).
+            A local process pool cancels the calls that have not started in either case;
+            a Dask executor is shut down with ``wait=not cancel``.
+        """
         if isinstance(self._executor, cf.ProcessPoolExecutor):
             self._executor.shutdown(wait=not cancel, cancel_futures=True)
         elif self._executor is not None:  # Dask's executor: no cancel_futures argument
@@ -438,12 +481,29 @@ def run_specs(
 
 
 def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
-    """Metrics without the fields that measure the machine (see :data:`TIMING_FIELDS`)."""
+    """Metrics without the fields that measure the machine (see :data:`TIMING_FIELDS`).
+
+    Parameters
+    ----------
+    metrics : dict
+        A run's metrics (what ``metrics.json`` holds).
+
+    Returns
+    -------
+    dict
+        A new dict without the timing fields, for comparing runs across machines.
+    """
     return {k: v for k, v in metrics.items() if k not in TIMING_FIELDS}
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
-    """Declare ``--workers N`` and ``--scheduler URL`` (mutually exclusive)."""
+    """Declare ``--workers N`` and ``--scheduler URL`` (mutually exclusive).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="N",
                        help="local worker processes (default: one per CPU)")
@@ -452,6 +512,17 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def check_executor_arguments(args: argparse.Namespace) -> None:
-    """Reject a ``--workers`` below 1 with one clear line (exit 2)."""
+    """Reject a ``--workers`` below 1 with one clear line (exit 2).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments with a ``workers`` attribute (None when not given).
+
+    Raises
+    ------
+    UserError
+        When ``--workers`` is below 1.
+    """
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")

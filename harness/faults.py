@@ -43,7 +43,18 @@ class TimelineEvent:
 
 
 def fault_surfaces(surface: str) -> tuple[str, ...]:
-    """Surfaces a fault names: one surface, or all of them for ``"all"``."""
+    """Surfaces a fault names: one surface, or all of them for ``"all"``.
+
+    Parameters
+    ----------
+    surface : str
+        A surface name or ``"all"``.
+
+    Returns
+    -------
+    tuple of str
+        The surface names, SURFACES order for ``"all"``.
+    """
     return SURFACES if surface == "all" else (surface,)
 
 
@@ -69,6 +80,15 @@ def surface_fault_writes(
         +1 upper or -1 lower limit, for ``hardover``.
     effectiveness : float
         Remaining effectiveness 0..1, for ``loss``.
+
+    Returns
+    -------
+    tuple of PropertyWrite
+
+    Raises
+    ------
+    ValueError
+        When ``kind`` is not one of the kinds above.
     """
     s = props.surface[surface]
     if kind == "lock":
@@ -85,15 +105,41 @@ def surface_fault_writes(
 
 
 def lock_angle_rad(angle_deg: float, relative_to: str, trim_rad: float) -> float:
-    """Absolute position of a lock ``angle_deg`` from zero (``"absolute"``) or from the
-    surface's trim position ``trim_rad`` (``"trim"``), rad."""
+    """Absolute position of a surface lock, rad.
+
+    Parameters
+    ----------
+    angle_deg : float
+        Lock angle, deg.
+    relative_to : str
+        ``"trim"`` to measure ``angle_deg`` from ``trim_rad``; anything else measures it
+        from zero (``"absolute"``).
+    trim_rad : float
+        The surface's trim position, rad.
+
+    Returns
+    -------
+    float
+        The lock position, rad.
+    """
     base = trim_rad if relative_to == "trim" else 0.0
     return base + math.radians(angle_deg)
 
 
 def surface_mode_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
-    """Property writes that clear the lock, stuck, float and hardover faults of one surface
-    (its effectiveness is left as it is)."""
+    """Property writes that clear the lock, stuck, float and hardover faults of one surface.
+
+    Its effectiveness is left as it is.
+
+    Parameters
+    ----------
+    surface : str
+        Surface name (from :data:`harness.properties.SURFACES`).
+
+    Returns
+    -------
+    tuple of PropertyWrite
+    """
     s = props.surface[surface]
     return (
         PropertyWrite(s.fault_lock, 0.0),
@@ -104,16 +150,37 @@ def surface_mode_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
 
 
 def surface_clear_writes(surface: str) -> tuple[PropertyWrite, ...]:
-    """Property writes that clear every fault of one surface."""
+    """Property writes that clear every fault of one surface (effectiveness back to 1).
+
+    Parameters
+    ----------
+    surface : str
+        Surface name (from :data:`harness.properties.SURFACES`).
+
+    Returns
+    -------
+    tuple of PropertyWrite
+    """
     return surface_mode_clear_writes(surface) + (
         PropertyWrite(props.surface[surface].fault_effectiveness, 1.0),
     )
 
 
 def gyro_failure_writes(gyro: str, kind: str | None) -> tuple[PropertyWrite, ...]:
-    """Property writes that set the failure of one rate gyro: ``"off"`` (reads zero),
-    ``"stuck"`` (holds its output) or anything else (working); the other failure is
-    cleared."""
+    """Property writes that set the failure of one rate gyro; the other failure is cleared.
+
+    Parameters
+    ----------
+    gyro : str
+        Gyro name (from :data:`harness.properties.GYROS`).
+    kind : str or None
+        ``"off"`` (reads zero), ``"stuck"`` (holds its output) or anything else,
+        None included (working).
+
+    Returns
+    -------
+    tuple of PropertyWrite
+    """
     return (
         PropertyWrite(props.gyro_fail_off[gyro], 1.0 if kind == "off" else 0.0),
         PropertyWrite(props.gyro_fail_stuck[gyro], 1.0 if kind == "stuck" else 0.0),
@@ -123,7 +190,20 @@ def gyro_failure_writes(gyro: str, kind: str | None) -> tuple[PropertyWrite, ...
 def gyro_clear_writes(
     gyro: str, base_bias_radps: float, base_noise_radps: float
 ) -> tuple[PropertyWrite, ...]:
-    """Property writes that return one rate gyro to its card's sensor settings."""
+    """Property writes that return one rate gyro to its card's sensor settings.
+
+    Parameters
+    ----------
+    gyro : str
+        Gyro name (from :data:`harness.properties.GYROS`).
+    base_bias_radps, base_noise_radps : float
+        The card's bias and noise of this gyro, rad/s.
+
+    Returns
+    -------
+    tuple of PropertyWrite
+        Writes that clear both failures and restore bias and noise.
+    """
     return gyro_failure_writes(gyro, None) + (
         PropertyWrite(props.gyro_bias_radps[gyro], base_bias_radps),
         PropertyWrite(props.gyro_noise_radps[gyro], base_noise_radps),
@@ -204,6 +284,11 @@ def initial_writes(card: Card) -> tuple[PropertyWrite, ...]:
     ----------
     card : Card
         The card: its plant derivative scales and gyro noise and bias.
+
+    Returns
+    -------
+    tuple of PropertyWrite
+        Scales first, then noise and bias (rad/s) of every gyro.
     """
     writes = [
         PropertyWrite(props.derivative_scale(key), scale)
@@ -250,6 +335,16 @@ class FaultTimeline:
     def apply(self, frame: int, time_s: float, write: Writer) -> list[TimelineEvent]:
         """Apply the events due at ``time_s`` and the disturbance moments of ``frame``.
 
+        Parameters
+        ----------
+        frame : int
+            Control frame index (selects the disturbance moment sample).
+        time_s : float
+            Time of the frame, s; every event not yet applied whose time is at or
+            before it takes effect.
+        write : callable
+            ``write(prop, value)``, e.g. :meth:`harness.sim.Simulation.set`.
+
         Returns
         -------
         list of TimelineEvent
@@ -271,6 +366,14 @@ class FaultTimeline:
 
 
 def apply_writes(writes: Iterable[PropertyWrite], write: Writer) -> None:
-    """Apply property writes in order."""
+    """Apply property writes in order.
+
+    Parameters
+    ----------
+    writes : iterable of PropertyWrite
+        The writes.
+    write : callable
+        ``write(prop, value)``, e.g. :meth:`harness.sim.Simulation.set`.
+    """
     for w in writes:
         write(w.prop, w.value)

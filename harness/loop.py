@@ -166,6 +166,14 @@ class ClosedLoop:
     live : bool
         When True the pilot's rate commands come from the stick properties of the tree
         (written by MAVLink MANUAL_CONTROL) instead of the card's shapes.
+
+    Raises
+    ------
+    ConfigError
+        When the card asks for a controller setting that does not exist or is out of range.
+    SimulationError
+        When JSBSim cannot load, initialize or trim the model. A trim outside the card's
+        tolerances is not an error: the loop starts aborted (:attr:`abort_reason`).
     """
 
     def __init__(self, card: Card, *, seed: int | None = None, live: bool = False) -> None:
@@ -203,11 +211,30 @@ class ClosedLoop:
 
     # --- property access ----------------------------------------------------------------
     def read(self, prop: Property) -> float:
-        """Value of a property."""
+        """Value of a property of the simulation's tree.
+
+        Parameters
+        ----------
+        prop : Property
+            Catalog property (:mod:`harness.properties`).
+
+        Returns
+        -------
+        float
+            Its current value, in the unit its name carries.
+        """
         return self.sim.get(prop)
 
     def write(self, prop: Property, value: float) -> None:
-        """Set a property."""
+        """Set a property of the simulation's tree.
+
+        Parameters
+        ----------
+        prop : Property
+            Catalog property (:mod:`harness.properties`).
+        value : float
+            New value, in the unit the property's name carries.
+        """
         self.sim.set(prop, value)
 
     @property

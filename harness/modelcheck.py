@@ -59,7 +59,20 @@ class AeroState:
 
 
 def table_coefficients(t: DerivativeTable, s: AeroState) -> dict[str, float]:
-    """CL, CD, CY (wind axes) and Cl, Cm, Cn (body axes) from the derivative table."""
+    """CL, CD, CY (wind axes) and Cl, Cm, Cn (body axes) from the derivative table.
+
+    Parameters
+    ----------
+    t : DerivativeTable
+        The derivative table (per rad; rate derivatives per rad of pb/2V, qc/2V, rb/2V).
+    s : AeroState
+        Aerodynamic state and surface positions (rad, rad/s, ft/s).
+
+    Returns
+    -------
+    dict of str to float
+        The six nondimensional coefficients by name.
+    """
     b = t.base
     bi2v = t.span_ft / (2.0 * s.vt_fps)
     ci2v = t.chord_ft / (2.0 * s.vt_fps)
@@ -79,7 +92,20 @@ def table_coefficients(t: DerivativeTable, s: AeroState) -> dict[str, float]:
 
 
 def table_forces_moments(t: DerivativeTable, s: AeroState) -> np.ndarray:
-    """Body-axis aerodynamic X, Y, Z (lbf) and L, M, N (lbf*ft) from the table."""
+    """Body-axis aerodynamic X, Y, Z (lbf) and L, M, N (lbf*ft) from the table.
+
+    Parameters
+    ----------
+    t : DerivativeTable
+        The derivative table.
+    s : AeroState
+        Aerodynamic state, dynamic pressure (psf) and surface positions.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[X, Y, Z, L, M, N]``.
+    """
     c = table_coefficients(t, s)
     qs = s.qbar_psf * t.wing_area_ft2
     ca, sa, cb, sb = math.cos(s.alpha), math.sin(s.alpha), math.cos(s.beta), math.sin(s.beta)
@@ -96,7 +122,23 @@ def _trim_aero_state(trim: TrimResult) -> AeroState:
 
 
 def table_derivatives(t: DerivativeTable, trim: TrimResult) -> dict[tuple[str, str], float]:
-    """Dimensional derivatives d(output)/d(input) computed from the table at the trim state."""
+    """Dimensional derivatives d(output)/d(input) computed from the table at the trim state.
+
+    Central differences of :func:`table_forces_moments`.
+
+    Parameters
+    ----------
+    t : DerivativeTable
+        The derivative table.
+    trim : TrimResult
+        The trim state to differentiate about.
+
+    Returns
+    -------
+    dict of tuple of (str, str) to float
+        ``(output, input)`` -> derivative; outputs :data:`OUTPUTS` (lbf, lbf*ft), inputs
+        :data:`INPUTS` (per rad or per rad/s).
+    """
     base = _trim_aero_state(trim)
     out: dict[tuple[str, str], float] = {}
     for inp in INPUTS:
@@ -121,7 +163,24 @@ def _perturbed(s: AeroState, inp: str, h: float) -> AeroState:
 
 
 def derivative_floor(t: DerivativeTable, trim: TrimResult, output: str, inp: str) -> float:
-    """Absolute tolerance floor: a coefficient of FLOOR_COEFF per rad, made dimensional."""
+    """Absolute tolerance floor: a coefficient of FLOOR_COEFF per rad, made dimensional.
+
+    Parameters
+    ----------
+    t : DerivativeTable
+        The derivative table (wing area, span, chord).
+    trim : TrimResult
+        The trim state (dynamic pressure, true airspeed).
+    output : str
+        One of :data:`OUTPUTS`.
+    inp : str
+        One of :data:`INPUTS`; body rates get the ``b/2V`` or ``c/2V`` factor.
+
+    Returns
+    -------
+    float
+        The floor, in the derivative's unit.
+    """
     qs = trim.qbar_psf * t.wing_area_ft2
     ref = {"X": 1.0, "Y": 1.0, "Z": 1.0, "L": t.span_ft, "M": t.chord_ft, "N": t.span_ft}[output]
     rate = {"p": t.span_ft, "r": t.span_ft, "q": t.chord_ft}.get(inp)
@@ -162,6 +221,16 @@ def measure_derivatives(sim: Simulation) -> dict[tuple[str, str], float]:
     derivatives at fixed alpha-dot, as in the table); a surface is perturbed with its
     ``fault/lock`` hook and the derivative is taken against its actual measured position.
     The flight state is destroyed: use a freshly trimmed :class:`Simulation`.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A trimmed simulation.
+
+    Returns
+    -------
+    dict of tuple of (str, str) to float
+        ``(output, input)`` -> derivative, as :func:`table_derivatives`.
     """
     base = _current_state(sim)
     for s in SURFACES:
@@ -233,7 +302,23 @@ class DerivativeCheck:
 
 def compare_derivatives(t: DerivativeTable, trim: TrimResult,
                         measured: Mapping[tuple[str, str], float]) -> list[DerivativeCheck]:
-    """Table-versus-measured checks of every output/input pair."""
+    """Table-versus-measured checks of every output/input pair.
+
+    The tolerance is :data:`REL_TOL` of the table value, at least :func:`derivative_floor`.
+
+    Parameters
+    ----------
+    t : DerivativeTable
+        The derivative table.
+    trim : TrimResult
+        The trim state.
+    measured : mapping of tuple of (str, str) to float
+        What :func:`measure_derivatives` returned.
+
+    Returns
+    -------
+    list of DerivativeCheck
+    """
     expected = table_derivatives(t, trim)
     checks = []
     for inp in INPUTS:
@@ -271,7 +356,23 @@ MODE_ROWS: tuple[tuple[str, str], ...] = (
 
 
 def modes_agree(predicted: Modes, measured: Modes) -> dict[str, bool]:
-    """Per checked mode quantity: does the JSBSim value match the table's prediction?"""
+    """Per checked mode quantity: does the JSBSim value match the table's prediction?
+
+    Damping ratios must agree within :data:`ZETA_ABS_TOL`, the other quantities within
+    :data:`MODE_REL_TOL` of the prediction; the spiral mode is not checked.
+
+    Parameters
+    ----------
+    predicted : Modes
+        Modes from the table.
+    measured : Modes
+        Modes of the JSBSim model.
+
+    Returns
+    -------
+    dict of str to bool
+        Mode attribute name -> agrees.
+    """
     out = {}
     for _, attr in MODE_ROWS:
         if attr == "spiral_eig_per_s":
@@ -300,7 +401,24 @@ def _modes_from(lon_eigs: np.ndarray, lat_eigs: np.ndarray) -> Modes:
 
 
 def jsbsim_modes(sim: Simulation) -> Modes:
-    """Modes of the JSBSim model from ``jsbsim.FGLinearization`` with surfaces held."""
+    """Modes of the JSBSim model from ``jsbsim.FGLinearization`` with surfaces held.
+
+    The surfaces are released again afterwards.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A trimmed simulation.
+
+    Returns
+    -------
+    Modes
+
+    Raises
+    ------
+    ValueError
+        When a mode expected to oscillate has no complex eigenvalue pair.
+    """
     for s in SURFACES:
         sim.set(P.surface[s].fault_stuck, 1.0)
     lin = jsbsim.FGLinearization(sim.fdm)
@@ -349,9 +467,17 @@ def table_modes(t: DerivativeTable, trim: TrimResult, *, canard_schedule: bool =
 
     Parameters
     ----------
+    t : DerivativeTable
+        The derivative table.
+    trim : TrimResult
+        The JSBSim trim state to linearize about.
     canard_schedule : bool
         Include the canard schedule quasi-statically (canard follows gain*alpha at once);
         by default the canards are held like the other surfaces.
+
+    Returns
+    -------
+    Modes
     """
     rho = 2.0 * trim.qbar_psf / trim.vtrue_fps**2
     alpha = trim.alpha_rad
@@ -382,7 +508,23 @@ def _fmt(x: float) -> str:
 
 
 def report(*, all_pairs: bool = False) -> tuple[str, bool]:
-    """Build the text report; returns (text, every check passed)."""
+    """Build the text report; returns (text, every check passed).
+
+    Trims a new simulation at the table's flight condition and checks derivatives and
+    modes.
+
+    Parameters
+    ----------
+    all_pairs : bool
+        List every derivative pair, also those zero in the table that pass.
+
+    Returns
+    -------
+    text : str
+        The report.
+    passed : bool
+        Whether every derivative and mode check passed.
+    """
     table = load_table()
     sim = Simulation()
     sim.initialize(alt_ft=table.alt_ft, mach=table.mach)

@@ -21,6 +21,12 @@ def onboard_model_from_table(table: DerivativeTable) -> OnboardModel:
     ----------
     table : DerivativeTable
         The derivative table (internal units: rad, s, ft, slug*ft^2).
+
+    Returns
+    -------
+    OnboardModel
+        Every derivative, the inertias, geometry and actuator limits; the controlled
+        surfaces are allocated.
     """
     limits = {
         name: SurfaceLimits(spec.min_rad, spec.max_rad, spec.rate_radps, spec.lag_radps)

@@ -30,6 +30,11 @@ class Recorder:
         Column names, units in the names (``p_radps``, ``alt_ft``).
     capacity : int
         Rows to preallocate; the buffer grows if more are recorded.
+
+    Raises
+    ------
+    ValueError
+        When a column name repeats.
     """
 
     def __init__(self, columns: Sequence[str], capacity: int) -> None:
@@ -40,7 +45,13 @@ class Recorder:
         self.count = 0
 
     def append(self, row: Sequence[float]) -> None:
-        """Record one row, values in the order of :attr:`columns`."""
+        """Record one row (the buffer doubles when full).
+
+        Parameters
+        ----------
+        row : sequence of float
+            One value per column, in the order of :attr:`columns`.
+        """
         if self.count == self._rows.shape[0]:
             self._rows = np.concatenate([self._rows, np.zeros_like(self._rows)])
         self._rows[self.count] = row
@@ -67,6 +78,11 @@ def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray]) -> Path:
         The file to write.
     arrays : mapping of str to numpy.ndarray
         Column name (units in the name) to values, all of one length; stored as float64.
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -86,13 +102,28 @@ def read_telemetry(path: Path) -> dict[str, np.ndarray]:
     ----------
     path : Path
         A file written by :func:`write_telemetry`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
     """
     table = pq.read_table(Path(path))
     return {name: table.column(name).to_numpy() for name in table.column_names}
 
 
 def json_clean(value: Any) -> Any:
-    """A copy with non-finite floats as None (strict JSON) and tuples as lists."""
+    """A copy with non-finite floats as None (strict JSON) and tuples as lists.
+
+    Parameters
+    ----------
+    value : object
+        Floats, mappings (keys become str), lists and tuples are walked; anything else is
+        returned as it is.
+
+    Returns
+    -------
+    object
+    """
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, Mapping):
@@ -103,7 +134,20 @@ def json_clean(value: Any) -> Any:
 
 
 def write_json(path: Path, data: Any) -> Path:
-    """Write strict JSON atomically (temp file, then rename); non-finite floats become null."""
+    """Write strict JSON atomically (temp file, then rename); non-finite floats become null.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write (its folder must exist).
+    data : object
+        JSON-serializable data (see :func:`json_clean`).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n",

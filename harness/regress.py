@@ -115,6 +115,11 @@ class SuiteResult:
 def validate_cards(suite: Suite) -> None:
     """Load every card of the suite with its overrides, before anything runs.
 
+    Parameters
+    ----------
+    suite : Suite
+        The suite; each card file is loaded once, then each run's overrides are applied.
+
     Raises
     ------
     UserError
@@ -131,7 +136,18 @@ def validate_cards(suite: Suite) -> None:
 
 
 def run_dir_name(run_id: str) -> str:
-    """Folder name of a run under ``runs/`` (``stab_lock/di+rbf`` -> ``stab_lock__di+rbf``)."""
+    """Folder name of a run under ``runs/`` (``stab_lock/di+rbf`` -> ``stab_lock__di+rbf``).
+
+    Parameters
+    ----------
+    run_id : str
+        The run's id in the suite.
+
+    Returns
+    -------
+    str
+        ``/`` becomes ``__``; any character but letters, digits and ``._+-`` becomes ``_``.
+    """
     return re.sub(r"[^A-Za-z0-9._+\-]", "_", run_id.replace("/", "__"))
 
 
@@ -191,7 +207,21 @@ def _baseline_section(comparison: Comparison | None, created_utc: str) -> dict[s
 
 
 def exit_code_for(records: Sequence[Mapping[str, Any]], comparison: Comparison | None) -> int:
-    """0, 1 or 3 as documented in the module notes (failure outranks regression)."""
+    """0, 1 or 3 as documented in the module notes (failure outranks regression).
+
+    Parameters
+    ----------
+    records : sequence of mapping
+        The run records, each with an ``as_expected`` flag.
+    comparison : Comparison or None
+        The baseline comparison, None when no baseline was compared.
+
+    Returns
+    -------
+    int
+        ``EXIT_FAILED`` when a run did not end as expected, else ``EXIT_REGRESSION`` when a
+        metric regressed, else ``EXIT_OK``.
+    """
     if any(not r["as_expected"] for r in records):
         return EXIT_FAILED
     if comparison is not None and comparison.regressions:
@@ -327,6 +357,16 @@ def junit_xml(summary: Mapping[str, Any]) -> str:
     A run that did not end as expected is a ``<failure>`` (type ``FAIL`` or ``ABORTED``, or
     the unexpected verdict), a crash (no metrics, or an abort reason starting ``crash``) an
     ``<error>``, a baseline regression a ``<failure type="regression">`` listing the metrics.
+
+    Parameters
+    ----------
+    summary : mapping
+        The suite summary (``summary.json``): ``suite``, ``runs`` and timing fields.
+
+    Returns
+    -------
+    str
+        The XML document.
     """
     name = summary["suite"]["name"]
     runs = summary["runs"]

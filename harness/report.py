@@ -53,12 +53,36 @@ code{background:#f3f3f3;padding:0 .2em}
 
 
 def esc(value: object) -> str:
-    """HTML-escape any value's text."""
+    """HTML-escape any value's text.
+
+    Parameters
+    ----------
+    value : object
+        Anything; its ``str`` is escaped, quotes included.
+
+    Returns
+    -------
+    str
+    """
     return html.escape(str(value), quote=True)
 
 
 def fmt(value: object, digits: int = 3) -> str:
-    """A number for a table: ``digits`` significant figures, ``-`` for None."""
+    """A number for a table: ``digits`` significant figures, ``-`` for None.
+
+    Parameters
+    ----------
+    value : object
+        The value: None gives ``-``, booleans ``yes``/``no``, ints their digits, whole
+        floats below 1e6 without a decimal point, other floats ``digits`` significant
+        figures (``NaN``, ``inf``, ``-inf`` as such); anything else its ``str``.
+    digits : int
+        Significant figures of a float.
+
+    Returns
+    -------
+    str
+    """
     if value is None:
         return "-"
     if isinstance(value, bool):
@@ -77,7 +101,19 @@ def fmt(value: object, digits: int = 3) -> str:
 
 
 def page(title: str, body: Iterable[str]) -> str:
-    """A complete self-contained HTML page."""
+    """A complete self-contained HTML page.
+
+    Parameters
+    ----------
+    title : str
+        Page title (escaped).
+    body : iterable of str
+        HTML fragments, one line each.
+
+    Returns
+    -------
+    str
+    """
     return (
         "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'/>"
         f"<title>{esc(title)}</title><style>{STYLE}</style></head><body>\n"
@@ -90,6 +126,19 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[str]], *, left: int = 
     """An HTML table; cells are already-escaped HTML; the first ``left`` columns align left.
 
     A cell may be a ``(html, css_class)`` pair to color it.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Header cells (HTML).
+    rows : iterable of sequence
+        Rows of cells: HTML strings or ``(html, css_class)`` pairs.
+    left : int
+        Number of leading columns aligned left.
+
+    Returns
+    -------
+    str
     """
     out = ["<table><tr>"]
     out += [f"<th class='{'l' if i < left else ''}'>{h}</th>" for i, h in enumerate(headers)]
@@ -106,14 +155,36 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[str]], *, left: int = 
 
 
 def figure(width_in: float, height_in: float) -> Figure:
-    """A matplotlib figure drawn off-screen (no pyplot, no global state)."""
+    """A matplotlib figure drawn off-screen (no pyplot, no global state).
+
+    Parameters
+    ----------
+    width_in, height_in : float
+        Size, inches (constrained layout, :data:`FIGURE_DPI`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = Figure(figsize=(width_in, height_in), dpi=FIGURE_DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
 def png_img(fig: Figure, alt: str) -> str:
-    """An ``<img>`` element holding the figure as an embedded base64 PNG."""
+    """An ``<img>`` element holding the figure as an embedded base64 PNG.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    alt : str
+        Alternative text.
+
+    Returns
+    -------
+    str
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=FIGURE_DPI)
     data = base64.b64encode(buf.getvalue()).decode("ascii")
@@ -127,7 +198,19 @@ def _decimate(arrays: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 
 def load_run_telemetry(run_dir: Path) -> dict[str, np.ndarray] | None:
-    """A run's telemetry, decimated for plotting, or None when the file is absent or unreadable."""
+    """A run's telemetry, decimated for plotting, or None when the file is absent or unreadable.
+
+    Parameters
+    ----------
+    run_dir : Path
+        The run's output folder (holds ``telemetry.parquet``).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray or None
+        Every column, thinned to at most :data:`MAX_PLOT_POINTS` rows; None also when the
+        file has no rows.
+    """
     path = Path(run_dir) / TELEMETRY_FILE
     try:
         arrays = read_telemetry(path)
@@ -167,6 +250,8 @@ def _shade(ax: Any, windows: Windows | None) -> None:
 def rate_tracking_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
     """Rate per axis for each run overlaid, with its reference (dotted) and the command.
 
+    Rates in deg/s; the command (dashed) is the first run's.
+
     Parameters
     ----------
     runs : sequence of (label, telemetry)
@@ -175,6 +260,10 @@ def rate_tracking_figure(runs: Runs, title: str, windows: Windows | None = None)
         Figure title.
     windows : mapping of str to (start_s, end_s), optional
         Fault windows to shade.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     fig = figure(11, 7.5)
     axes = fig.subplots(3, 1, sharex=True)
@@ -197,8 +286,21 @@ def rate_tracking_figure(runs: Runs, title: str, windows: Windows | None = None)
 
 
 def tracking_error_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
-    """Tracking error (measured - reference) per axis, runs overlaid (see
-    :func:`rate_tracking_figure` for the parameters)."""
+    """Tracking error (measured - reference) per axis, runs overlaid, deg/s.
+
+    Parameters
+    ----------
+    runs : sequence of (label, telemetry)
+        The runs to overlay.
+    title : str
+        Figure title.
+    windows : mapping of str to (start_s, end_s), optional
+        Fault windows to shade.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = figure(11, 6)
     axes = fig.subplots(3, 1, sharex=True)
     for ax, axis in zip(axes, AXES, strict=True):
@@ -221,8 +323,26 @@ def surfaces_figure(
     windows: Windows | None = None,
     limits_deg: Mapping[str, tuple[float, float]] | None = None,
 ) -> Figure:
-    """Position of every surface, runs overlaid; for a single run also its command
-    (dotted), and the position limits (dashed red) when given."""
+    """Position of every surface, runs overlaid, deg.
+
+    For a single run also its command (dotted), and the position limits (dashed red) when
+    given.
+
+    Parameters
+    ----------
+    runs : sequence of (label, telemetry)
+        The runs to overlay.
+    title : str
+        Figure title.
+    windows : mapping of str to (start_s, end_s), optional
+        Fault windows to shade.
+    limits_deg : mapping of str to (min_deg, max_deg), optional
+        Position limits per surface, deg.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = figure(11, 8.5)
     axes = fig.subplots(4, 2, sharex=True).ravel()
     for ax, surface in zip(axes, SURFACES, strict=True):
@@ -244,8 +364,21 @@ def surfaces_figure(
 
 
 def network_figure(runs: Runs, title: str, windows: Windows | None = None) -> Figure:
-    """Network contribution and node count per axis, runs overlaid (see
-    :func:`rate_tracking_figure` for the parameters)."""
+    """Network contribution (deg/s²) and node count per axis, runs overlaid.
+
+    Parameters
+    ----------
+    runs : sequence of (label, telemetry)
+        The runs to overlay.
+    title : str
+        Figure title.
+    windows : mapping of str to (start_s, end_s), optional
+        Fault windows to shade.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = figure(11, 7)
     axes = fig.subplots(3, 2, sharex=True)
     for row, axis in enumerate(AXES):
@@ -283,6 +416,17 @@ def run_row_values(metrics: Mapping[str, Any] | None) -> dict[str, Any]:
     card's rate-error criteria (those in deg/s; all windows when there are none): each
     criterion's window starts after its convergence time. ``err_max_dps`` and ``nodes_max``
     are the largest over the three axes.
+
+    Parameters
+    ----------
+    metrics : mapping or None
+        A run's metrics (``metrics.json``); None gives every value None.
+
+    Returns
+    -------
+    dict
+        ``err_<axis>_dps``, ``nodes_<axis>_max``, ``nodes_<axis>_final``, ``err_max_dps``,
+        ``nodes_max``, ``time_saturated_s`` and ``realtime_factor``.
     """
     values: dict[str, Any] = {}
     metrics = metrics or {}
@@ -540,7 +684,23 @@ def render_suite_report(summary: Mapping[str, Any], base_dir: Path) -> str:
 
 
 def write_suite_report(summary: Mapping[str, Any], out_dir: Path) -> Path:
-    """Write ``out_dir/report.html`` from a suite summary and return its path."""
+    """Write ``out_dir/report.html`` from a suite summary and return its path.
+
+    Written atomically (temp file, then rename).
+
+    Parameters
+    ----------
+    summary : mapping
+        The suite summary (``summary.json``).
+    out_dir : Path
+        The suite's output folder: ``report.html`` goes there, and run ``out_dir``
+        entries of the summary are relative to it.
+
+    Returns
+    -------
+    Path
+        The report file.
+    """
     path = Path(out_dir) / "report.html"
     text = render_suite_report(summary, Path(out_dir))
     tmp = path.with_name(path.name + ".tmp")

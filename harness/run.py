@@ -70,7 +70,13 @@ def summary_metrics(
     tel : mapping of str to numpy.ndarray
         Recorded telemetry (at least one row).
     windows : mapping of str to tuple of (float, float)
-        Fault windows as applied, by timeline id.
+        Fault windows as applied (start, end in s), by timeline id.
+
+    Returns
+    -------
+    dict
+        ``max_error_dps`` ({criterion: {axis: deg/s or None}}), ``node_count``
+        ({axis: {max, final}}) and ``time_saturated_s``.
     """
     max_error = {
         name: {
@@ -157,9 +163,15 @@ def judge(
     abort_reason : str or None
         Why the run ended early, if it did.
     flown_s, wall_s : float
-        Simulated and wall-clock duration.
+        Simulated and wall-clock duration (s).
     **extra
         More fields for the metrics (``trim``, ``events``, ``mavlink``, ...).
+
+    Returns
+    -------
+    dict
+        The metrics, as written to ``metrics.json``; empty telemetry gives no criteria,
+        empty ``max_error_dps`` and ``node_count`` and ``time_saturated_s`` 0.
     """
     windows = card.timeline_windows_s()
     if len(tel.get("time_s", ())):
@@ -182,6 +194,16 @@ class OutputFolderError(UserError):
 
 def prepare_out_dir(out_dir: Path) -> Path:
     """Create the output folder before anything is flown.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The folder; parents are created as needed, an existing folder is fine.
+
+    Returns
+    -------
+    Path
+        The folder.
 
     Raises
     ------
@@ -269,6 +291,12 @@ def run_card(
         Show a progress bar.
     plots : bool
         Write the PNG plots (when ``out_dir`` is given).
+
+    Returns
+    -------
+    RunResult
+        Verdict, abort reason and metrics; a crash inside the flight is an ``ABORTED``
+        verdict with reason ``crash: ...``, not an exception.
 
     Raises
     ------
@@ -359,6 +387,19 @@ def run_card_file(
 
     Never raises for a problem inside the run: a bad card or a crash comes back as metrics
     with verdict ``ABORTED`` and the reason.
+
+    Parameters
+    ----------
+    card_path : str
+        The card file.
+    out_dir : str or None
+        Output folder; nothing is written when None or empty.
+    seed : int, optional
+        Run seed; the card's seed when omitted.
+    overrides : dict of str to str, optional
+        Dotted-path overrides, as for ``--set`` (see :func:`harness.cards.apply_overrides`).
+    plots : bool
+        Write the PNG plots.
 
     Returns
     -------

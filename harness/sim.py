@@ -93,6 +93,13 @@ class Simulation:
     aircraft_dir : Path, optional
         Folder holding ``nf15b/nf15b.xml``; the installed ``aircraft/`` package by default
         (tests use it to fly a model generated from a modified table).
+
+    Raises
+    ------
+    ValueError
+        When ``dt_s`` is not positive.
+    SimulationError
+        When JSBSim cannot load the model.
     """
 
     def __init__(self, *, dt_s: float = 1 / 200, seed: int = 0,
@@ -123,7 +130,23 @@ class Simulation:
 
     # --- property access ------------------------------------------------------------------
     def node(self, prop: Property | str):
-        """The cached ``FGPropertyNode`` of a property (raises KeyError if it is missing)."""
+        """The cached ``FGPropertyNode`` of a property.
+
+        Parameters
+        ----------
+        prop : Property or str
+            Catalog property (:mod:`harness.properties`) or a raw JSBSim property path.
+
+        Returns
+        -------
+        jsbsim.FGPropertyNode
+            The node, looked up once and cached for later calls.
+
+        Raises
+        ------
+        KeyError
+            When the property does not exist in the NF-15B model.
+        """
         path = prop if isinstance(prop, str) else prop.path
         node = self._nodes.get(path)
         if node is None:
@@ -134,11 +157,40 @@ class Simulation:
         return node
 
     def get(self, prop: Property | str) -> float:
-        """Value of a property."""
+        """Value of a property.
+
+        Parameters
+        ----------
+        prop : Property or str
+            Catalog property or a raw JSBSim property path.
+
+        Returns
+        -------
+        float
+            The property's current value, in the unit its name carries.
+
+        Raises
+        ------
+        KeyError
+            When the property does not exist in the model.
+        """
         return self.node(prop).get_double_value()
 
     def set(self, prop: Property | str, value: float) -> None:
-        """Set a property."""
+        """Set a property.
+
+        Parameters
+        ----------
+        prop : Property or str
+            Catalog property or a raw JSBSim property path.
+        value : float
+            New value, in the unit the property's name carries (converted with ``float``).
+
+        Raises
+        ------
+        KeyError
+            When the property does not exist in the model.
+        """
         self.node(prop).set_double_value(float(value))
 
     # --- flight ---------------------------------------------------------------------------
@@ -146,10 +198,17 @@ class Simulation:
                    psi_deg: float = 0.0) -> None:
         """Set wings-level initial conditions and start both engines (fuel burn frozen).
 
+        Flight path angle and body rates start at zero.
+
         Parameters
         ----------
         alt_ft, mach, psi_deg : float
-            Altitude above sea level, Mach number and true heading.
+            Altitude above sea level (ft), Mach number and true heading (deg).
+
+        Raises
+        ------
+        SimulationError
+            When JSBSim rejects the initial conditions.
         """
         for prop, value in ((P.ic_alt_ft, alt_ft), (P.ic_mach, mach), (P.ic_psi_deg, psi_deg),
                             (P.ic_gamma_deg, 0.0), (P.ic_p_radps, 0.0), (P.ic_q_radps, 0.0),
@@ -166,6 +225,11 @@ class Simulation:
         After the trim every surface's ``trim-rad`` holds its trim position and every
         controlled surface's ``cmd-rad`` commands it (JSBSim's trim inputs are zeroed), so a
         controller writing ``cmd-rad`` starts from trim. The autothrottle holds the trim Mach.
+
+        Returns
+        -------
+        TrimResult
+            The trimmed state and every surface's trim position.
 
         Raises
         ------
@@ -200,7 +264,18 @@ class Simulation:
         )
 
     def step(self, n: int = 1) -> None:
-        """Advance the simulation by ``n`` JSBSim steps."""
+        """Advance the simulation by ``n`` JSBSim steps.
+
+        Parameters
+        ----------
+        n : int
+            Number of integration steps of ``dt_s`` each (default 1).
+
+        Raises
+        ------
+        SimulationError
+            When JSBSim stops the run (its ``run()`` returns false).
+        """
         run = self.fdm.run
         for _ in range(n):
             if not run():
@@ -208,13 +283,35 @@ class Simulation:
 
     @property
     def time_s(self) -> float:
-        """Simulation time."""
+        """Simulation time (s)."""
         return self._time_node.get_double_value()
 
 
 def trimmed(*, dt_s: float = 1 / 200, seed: int = 0, alt_ft: float = 25000.0,
             mach: float = 0.9) -> tuple[Simulation, TrimResult]:
-    """A new simulation initialized and trimmed at the design point (convenience)."""
+    """A new simulation initialized and trimmed at the design point (convenience).
+
+    Parameters
+    ----------
+    dt_s : float
+        JSBSim integration step (s).
+    seed : int
+        Seed of JSBSim's random generator.
+    alt_ft, mach : float
+        Initial altitude (ft) and Mach number; heading is zero.
+
+    Returns
+    -------
+    sim : Simulation
+        The initialized and trimmed simulation.
+    trim : TrimResult
+        Its trim.
+
+    Raises
+    ------
+    SimulationError
+        When the model cannot be loaded, initialized or trimmed.
+    """
     sim = Simulation(dt_s=dt_s, seed=seed)
     sim.initialize(alt_ft=alt_ft, mach=mach)
     return sim, sim.trim()

@@ -216,7 +216,28 @@ def _shipped_cards() -> dict[str, Path]:
 
 
 def resolve_card(name: str, base_dir: Path, source: str) -> Path:
-    """The card file an entry names: a path relative to the suite file, or a shipped card."""
+    """The card file an entry names: a path relative to the suite file, or a shipped card.
+
+    Parameters
+    ----------
+    name : str
+        The entry's ``card``: a path (``~`` expanded) relative to ``base_dir``, or the name
+        of a shipped card (with or without ``.yaml``, no ``/``).
+    base_dir : Path
+        Folder of the suite file.
+    source : str
+        Where the entry is, for error messages (``suite.yaml: runs.3``).
+
+    Returns
+    -------
+    Path
+        The resolved card file.
+
+    Raises
+    ------
+    SuiteError
+        When there is neither such a file nor a shipped card of that name.
+    """
     candidate = (base_dir / name).expanduser()
     if candidate.is_file():
         return candidate.resolve()
@@ -243,7 +264,23 @@ _OPERAND_RE = re.compile(
 
 
 def parse_check(expr: str) -> Check:
-    """Parse one claim check (see the module notes for the grammar)."""
+    """Parse one claim check (see the module notes for the grammar).
+
+    Parameters
+    ----------
+    expr : str
+        ``LEFT OP RIGHT``; each side a number, a word (``==``/``!=`` only) or
+        ``[SCALE *] RUN: METRIC``.
+
+    Returns
+    -------
+    Check
+
+    Raises
+    ------
+    ValueError
+        When the expression does not follow the grammar (the message quotes it).
+    """
     parts = _OP_RE.split(expr.strip())
     if len(parts) != 3:
         raise ValueError(f"check {expr!r}: expected 'LEFT OP RIGHT' with one of "
@@ -285,6 +322,20 @@ def _expect_for(entry: _Entry, mode: str | None, default: str) -> str:
 
 def parse_suite(data: Any, source: str, base_dir: Path) -> Suite:
     """Validate suite-file data and resolve its cards and claims.
+
+    Parameters
+    ----------
+    data : Any
+        Parsed suite-file data (a mapping with ``name`` and ``runs``).
+    source : str
+        Name of the suite for error messages (its file).
+    base_dir : Path
+        Folder card paths are relative to.
+
+    Returns
+    -------
+    Suite
+        One run per entry and controller, with overrides merged over the defaults.
 
     Raises
     ------
@@ -368,7 +419,22 @@ def _check_unique(runs: Sequence[SuiteRun], source: str) -> None:
 
 
 def load_suite_file(path: Path) -> Suite:
-    """Load a suite file (YAML)."""
+    """Load a suite file (YAML).
+
+    Parameters
+    ----------
+    path : Path
+        The suite file; its cards are resolved relative to its folder.
+
+    Returns
+    -------
+    Suite
+
+    Raises
+    ------
+    SuiteError
+        When the file cannot be read, is not YAML, or does not validate.
+    """
     source = str(path)
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
@@ -380,7 +446,22 @@ def load_suite_file(path: Path) -> Suite:
 
 
 def folder_suite(folder: Path) -> Suite:
-    """A suite of every ``*.yaml`` card in a folder (sorted by name), each expected to pass."""
+    """A suite of every ``*.yaml`` card in a folder (sorted by name), each expected to pass.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder; each card runs once, seed 0, id and group its file stem.
+
+    Returns
+    -------
+    Suite
+
+    Raises
+    ------
+    SuiteError
+        When the folder holds no ``*.yaml`` card.
+    """
     cards = sorted(folder.glob("*.yaml"))
     if not cards:
         raise SuiteError(f"{folder}: no *.yaml cards in this folder")
@@ -394,6 +475,17 @@ def folder_suite(folder: Path) -> Suite:
 
 def resolve_suite(path: str | None, name: str | None) -> Suite:
     """The suite named on the command line: a folder, a suite file, or ``--suite NAME``.
+
+    Parameters
+    ----------
+    path : str or None
+        A folder of cards or a suite file.
+    name : str or None
+        The name of a shipped suite; give exactly one of ``path`` and ``name``.
+
+    Returns
+    -------
+    Suite
 
     Raises
     ------
@@ -420,7 +512,22 @@ def resolve_suite(path: str | None, name: str | None) -> Suite:
 
 # --- claims ------------------------------------------------------------------------------
 def run_metric(record: Mapping[str, Any], metric: str) -> float | str | None:
-    """A named metric of a run record (an entry of ``summary.json``'s ``runs``), or None."""
+    """A named metric of a run record (an entry of ``summary.json``'s ``runs``), or None.
+
+    Parameters
+    ----------
+    record : mapping
+        The run record.
+    metric : str
+        ``verdict`` (the run's status), a derived table value (``err_max_dps``, ...) or a
+        dotted metric name (``criteria.<name>.value``, ...).
+
+    Returns
+    -------
+    float or str or None
+        The status for ``verdict``; otherwise the number as a float (booleans as 0/1),
+        None when the run has no metrics or the metric is absent or not a number.
+    """
     from harness.report import run_row_values
 
     if metric == "verdict":
@@ -456,7 +563,21 @@ def _operand_value(side: Operand, records: Mapping[str, Mapping[str, Any]]
 
 
 def evaluate_check(check: Check, records: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
-    """Evaluate a check against run records by id; the numbers go into ``text``."""
+    """Evaluate a check against run records by id; the numbers go into ``text``.
+
+    Parameters
+    ----------
+    check : Check
+        A parsed check.
+    records : mapping of str to mapping
+        Run records by run id.
+
+    Returns
+    -------
+    dict
+        ``expr``, ``op``, ``left``, ``right``, ``text`` and ``holds``: True or False, or
+        None when an operand is missing or a word is compared with a number.
+    """
     left, left_text = _operand_value(check.left, records)
     right, right_text = _operand_value(check.right, records)
     holds: bool | None
@@ -475,7 +596,21 @@ def evaluate_check(check: Check, records: Mapping[str, Mapping[str, Any]]) -> di
 
 def evaluate_claims(claims: Sequence[Claim], records: Mapping[str, Mapping[str, Any]]
                     ) -> list[dict[str, Any]]:
-    """Evaluate every claim; each result says HOLDS, DOES NOT HOLD or CANNOT BE EVALUATED."""
+    """Evaluate every claim; each result says HOLDS, DOES NOT HOLD or CANNOT BE EVALUATED.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The suite's claims.
+    records : mapping of str to mapping
+        Run records by run id.
+
+    Returns
+    -------
+    list of dict
+        Per claim: ``text``, ``source``, ``note``, ``status`` and its ``checks`` (see
+        :func:`evaluate_check`). One check that does not hold makes the claim not hold.
+    """
     results = []
     for claim in claims:
         checks = [evaluate_check(c, records) for c in claim.checks]

@@ -48,8 +48,23 @@ def _expand(paths: list[str]) -> list[Path]:
 
 
 def check_cards(paths: list[str], overrides: list[str] | None = None) -> int:
-    """Validate each card (with the ``PATH=VALUE`` overrides applied), print one line per
-    card, return the exit code (0 or 2)."""
+    """Validate each card (with the ``PATH=VALUE`` overrides applied), one line per card.
+
+    ``OK`` lines go to stdout, problems to stderr.
+
+    Parameters
+    ----------
+    paths : list of str
+        Card files, folders of cards (their ``*.yaml``) or names of shipped cards.
+    overrides : list of str, optional
+        ``PATH=VALUE`` overrides, as for ``--set``.
+
+    Returns
+    -------
+    int
+        Exit code: 0 when every card is valid, 2 when one is not, an override is malformed
+        or no card is found.
+    """
     try:
         override_map = parse_set_options(overrides or [])
     except CardError as exc:

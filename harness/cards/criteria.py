@@ -47,12 +47,44 @@ FaultWindows = Mapping[str, tuple[float, float]]
 def resolve_window_s(
     window: Window, duration_s: float, fault_windows: FaultWindows
 ) -> tuple[float, float]:
-    """``(start_s, end_s)`` of a window, clipped to [0, duration_s]."""
+    """``(start_s, end_s)`` of a window, clipped to [0, duration_s].
+
+    Parameters
+    ----------
+    window : Window
+        A criterion's window (anchors and offsets).
+    duration_s : float
+        Run duration, s (the ``end`` anchor).
+    fault_windows : mapping of str to tuple of (float, float)
+        Timeline id -> (start_s, end_s).
+
+    Returns
+    -------
+    tuple of (float, float)
+        Start and end, s from the start of the run.
+
+    Raises
+    ------
+    KeyError
+        When an anchor names an id missing from ``fault_windows``.
+    """
     return window.resolve_s(duration_s, fault_windows)
 
 
 def window_mask(time_s: np.ndarray, start_s: float, end_s: float) -> np.ndarray:
-    """Boolean mask of the samples with ``start_s <= t <= end_s``."""
+    """Boolean mask of the samples with ``start_s <= t <= end_s``.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray
+        Sample times, s.
+    start_s, end_s : float
+        Window edges, s; both included, with a small tolerance for rounding.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
     return (time_s >= start_s - _EDGE_TOL_S) & (time_s <= end_s + _EDGE_TOL_S)
 
 
@@ -74,7 +106,27 @@ def _sample_period_s(time_s: np.ndarray, fallback_s: float) -> float:
 def max_abs_error_dps(
     telemetry: Mapping[str, np.ndarray], axis: str, start_s: float, end_s: float
 ) -> float:
-    """Largest |tracking error| of one axis in [start_s, end_s], deg/s (nan if no sample)."""
+    """Largest |tracking error| of one axis in [start_s, end_s], deg/s (nan if no sample).
+
+    Parameters
+    ----------
+    telemetry : mapping of str to numpy.ndarray
+        Recorded telemetry with ``time_s`` and the axis' ``*_err_radps`` column.
+    axis : {"roll", "pitch", "yaw"}
+        The axis.
+    start_s, end_s : float
+        Window, s.
+
+    Returns
+    -------
+    float
+        Maximum |error|, deg/s; nan when no sample is in the window.
+
+    Raises
+    ------
+    KeyError
+        When a column is missing or ``axis`` is unknown.
+    """
     time_s = _column(telemetry, "time_s")
     err_dps = np.rad2deg(_column(telemetry, _AXIS_ERROR_COLUMN[axis]))
     return _max_abs(err_dps[window_mask(time_s, start_s, end_s)])
@@ -86,7 +138,29 @@ def time_saturated_s(
     start_s: float = 0.0,
     end_s: float = float("inf"),
 ) -> float:
-    """Time the allocation was saturated in [start_s, end_s], s (nan if no sample)."""
+    """Time the allocation was saturated in [start_s, end_s], s (nan if no sample).
+
+    Parameters
+    ----------
+    card : Card
+        The card flown (its record rate gives the sample period when fewer than two
+        samples are recorded).
+    telemetry : mapping of str to numpy.ndarray
+        Recorded telemetry with ``time_s`` and ``alloc_saturated``.
+    start_s, end_s : float
+        Window, s; the whole run by default.
+
+    Returns
+    -------
+    float
+        Saturated samples (``alloc_saturated`` >= 0.5) times the median sample spacing, s;
+        nan when no sample is in the window.
+
+    Raises
+    ------
+    KeyError
+        When a column is missing.
+    """
     time_s = _column(telemetry, "time_s")
     mask = window_mask(time_s, start_s, end_s)
     saturated = _column(telemetry, "alloc_saturated")[mask] >= 0.5
@@ -191,8 +265,24 @@ def _resolve_or_empty(crit: Criterion, card: Card, windows: FaultWindows) -> tup
 def criterion_windows_s(
     card: Card, fault_windows: FaultWindows | None = None
 ) -> dict[str, tuple[float, float]]:
-    """Resolved ``(start_s, end_s)`` of every criterion by name (for per-window metrics such
-    as metrics.json ``max_error_dps``); a bound's window starts after its settling time."""
+    """Resolved ``(start_s, end_s)`` of every criterion by name.
+
+    For per-window metrics such as metrics.json ``max_error_dps``; a bound's window starts
+    after its settling time.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+    fault_windows : mapping of str to tuple of (float, float), optional
+        Timeline id -> (start_s, end_s) as the run applied them; as in
+        :func:`evaluate_criteria`.
+
+    Returns
+    -------
+    dict of str to tuple of (float, float)
+        Criterion name -> (start_s, end_s), s.
+    """
     windows = _timeline(card, fault_windows)
     out = {}
     for crit in card.criteria:

@@ -37,8 +37,17 @@ class CardError(UserError):
 
 
 class FieldProblem(ValueError):
-    """Raised by cross-field validators to name the field at fault (pydantic reports such
-    errors at the model, not at the field)."""
+    """Raised by cross-field validators to name the field at fault.
+
+    Pydantic reports such errors at the model, not at the field.
+
+    Parameters
+    ----------
+    path : str
+        Dotted path of the field at fault, relative to the model validated.
+    reason : str
+        Why it is wrong.
+    """
 
     def __init__(self, path: str, reason: str) -> None:
         self.path = path
@@ -90,6 +99,11 @@ def describe_validation_error(
         The input that failed (used to drop union tags from locations).
     known_fields : iterable of str
         Field names of the schema, for "did you mean" hints on unknown fields.
+
+    Returns
+    -------
+    list of tuple of (str, str)
+        ``(field_path, reason)`` pairs; the path is ``""`` for the whole card.
     """
     known = sorted(set(known_fields))
     merged: dict[str, list[str]] = {}
@@ -128,6 +142,15 @@ def set_dotted_path(data: dict[str, Any], path: str, value: Any) -> None:
 
     Every segment but the last must exist; the last may name a new key of a mapping (the
     schema then decides whether that key is allowed). Integer segments index lists.
+
+    Parameters
+    ----------
+    data : dict
+        Plain nested card data (e.g. ``Card.model_dump()``), modified in place.
+    path : str
+        Dotted path, e.g. ``"controller.mode"`` or ``"faults.0.angle_deg"``.
+    value : Any
+        The new value.
 
     Raises
     ------

@@ -61,6 +61,18 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
 def parse_card(data: Any, source: str = "<card>") -> Card:
     """Validate already-parsed card data (a mapping) into a :class:`Card`.
 
+    Parameters
+    ----------
+    data : Any
+        Parsed card data, normally the mapping YAML gave; anything else is rejected.
+    source : str
+        Name of the card for error messages (e.g. its file).
+
+    Returns
+    -------
+    Card
+        The validated card.
+
     Raises
     ------
     CardError
@@ -108,8 +120,20 @@ def load_card(path: str | Path) -> Card:
 
 
 def parse_override_value(value: Any) -> Any:
-    """Value of an override: strings are read as YAML scalars/lists (``"0.5"`` -> 0.5,
-    ``"stab_left"`` stays a string, ``"[1, 2]"`` a list); other values pass through."""
+    """Value of an override, read as YAML when it is a string.
+
+    Parameters
+    ----------
+    value : Any
+        A non-blank string is read as a YAML scalar or list (``"0.5"`` -> 0.5,
+        ``"stab_left"`` stays a string, ``"[1, 2]"`` a list); a string YAML cannot read,
+        a blank string and any other value pass through unchanged.
+
+    Returns
+    -------
+    Any
+        The parsed value.
+    """
     if not isinstance(value, str) or not value.strip():
         return value
     try:
@@ -164,6 +188,17 @@ def apply_overrides(card: Card, overrides: Mapping[str, Any], source: str = "<ca
 def parse_set_options(items: list[str]) -> dict[str, str]:
     """Parse ``--set path=value`` options into an override mapping.
 
+    Parameters
+    ----------
+    items : list of str
+        ``PATH=VALUE`` strings; the path is stripped, the value kept as typed (split at
+        the first ``=``). A later item for the same path wins.
+
+    Returns
+    -------
+    dict of str to str
+        Dotted path -> raw value, for :func:`apply_overrides`.
+
     Raises
     ------
     CardError
@@ -190,6 +225,16 @@ def shipped_cards() -> dict[str, Path]:
 
 def find_card(name: str | Path) -> Path:
     """A card file: the path itself when it exists, else the shipped card of that name.
+
+    Parameters
+    ----------
+    name : str or pathlib.Path
+        A card file path, or the file stem of a shipped card (``"roll_doublet_stab_lock"``).
+
+    Returns
+    -------
+    pathlib.Path
+        The card file.
 
     Raises
     ------

@@ -92,7 +92,18 @@ _UNIT_BY_SUFFIX: tuple[tuple[str, str], ...] = (
 
 
 def card_signal_name(column: str) -> str:
-    """Name by which a card refers to a telemetry column (radians -> degrees)."""
+    """Name by which a card refers to a telemetry column (radians -> degrees).
+
+    Parameters
+    ----------
+    column : str
+        Telemetry column name, e.g. ``alpha_rad`` or ``p_radps``.
+
+    Returns
+    -------
+    str
+        The card's name (``alpha_deg``, ``p_dps``); other columns unchanged.
+    """
     for rad, deg, _unit in _RAD_TO_DEG_SUFFIX:
         if column.endswith(rad):
             return column[: -len(rad)] + deg
@@ -114,6 +125,15 @@ def signal_column(
         A card signal name such as ``p_err_dps``, ``alpha_deg``, ``nz_g``, ``roll_node_count``.
     available : iterable of str
         Recorded column names (default: the standard telemetry columns).
+
+    Returns
+    -------
+    column : str
+        The telemetry column.
+    scale : float
+        Factor from the column's unit to the card's (180/pi for a degree name, else 1).
+    unit : str
+        The card unit of the signal (``"1"`` when the name carries none).
     """
     if signal not in set(available):
         for rad, deg, unit in _RAD_TO_DEG_SUFFIX:
@@ -351,6 +371,18 @@ class StepDisturbance(_Disturbance):
     rise_s: NonNegative = 0.0
 
     def to_shape(self, seed: int) -> list[Step]:  # noqa: ARG002 - uniform signature
+        """The moment as shapes: a step on, and a step off at ``end_s`` when it ends.
+
+        Parameters
+        ----------
+        seed : int
+            Run seed (unused; the signature is common to every disturbance).
+
+        Returns
+        -------
+        list of Step
+            Shapes in lbf*ft.
+        """
         on = Step(
             kind="step", start_s=self.start_s, amplitude=self.amplitude_lbsft, rise_s=self.rise_s
         )
@@ -371,6 +403,18 @@ class SineDisturbance(_Disturbance):
     phase_deg: float = 0.0
 
     def to_shape(self, seed: int) -> list[Sine]:  # noqa: ARG002 - uniform signature
+        """The moment as one sine shape.
+
+        Parameters
+        ----------
+        seed : int
+            Run seed (unused; the signature is common to every disturbance).
+
+        Returns
+        -------
+        list of Sine
+            Shapes in lbf*ft.
+        """
         return [
             Sine(
                 kind="sine",
@@ -393,6 +437,18 @@ class NoiseDisturbance(_Disturbance):
     seed_offset: Annotated[int, Field(ge=0)] = 0
 
     def to_shape(self, seed: int) -> list[BandLimitedNoise]:
+        """The moment as one band-limited noise shape.
+
+        Parameters
+        ----------
+        seed : int
+            Run seed; with ``seed_offset`` it selects the noise's random stream.
+
+        Returns
+        -------
+        list of BandLimitedNoise
+            Shapes in lbf*ft.
+        """
         stream = int(np.random.SeedSequence([seed, self.seed_offset]).generate_state(1)[0])
         return [
             BandLimitedNoise(
@@ -482,6 +538,11 @@ class TimeRef(_Strict):
         fault_windows : mapping of str to tuple of (float, float)
             Timeline id -> (start_s, end_s).
 
+        Returns
+        -------
+        float
+            The anchor's time plus the offset, s (not clipped).
+
         Raises
         ------
         KeyError
@@ -518,8 +579,25 @@ class Window(_Strict):
     def resolve_s(
         self, duration_s: float, fault_windows: Mapping[str, tuple[float, float]]
     ) -> tuple[float, float]:
-        """``(start_s, end_s)`` in seconds from the start of the run, clipped to
-        [0, duration_s] (see :meth:`TimeRef.resolve_s`)."""
+        """``(start_s, end_s)`` in seconds from the start of the run, clipped to [0, duration_s].
+
+        Parameters
+        ----------
+        duration_s : float
+            Run duration, s (the ``end`` anchor).
+        fault_windows : mapping of str to tuple of (float, float)
+            Timeline id -> (start_s, end_s).
+
+        Returns
+        -------
+        tuple of (float, float)
+
+        Raises
+        ------
+        KeyError
+            When an anchor names an id missing from ``fault_windows``
+            (see :meth:`TimeRef.resolve_s`).
+        """
         start_s = self.start_s.resolve_s(duration_s, fault_windows)
         end_s = self.end_s.resolve_s(duration_s, fault_windows)
         return max(0.0, start_s), min(duration_s, end_s)
@@ -640,7 +718,17 @@ class Uniform(_Strict):
         return self
 
     def draw(self, rng: np.random.Generator) -> float:
-        """One draw."""
+        """One draw, uniform on [low, high).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The random generator.
+
+        Returns
+        -------
+        float
+        """
         return float(rng.uniform(self.low, self.high))
 
     def probe_values(self) -> list[Any]:
@@ -656,7 +744,17 @@ class Normal(_Strict):
     std: NonNegative
 
     def draw(self, rng: np.random.Generator) -> float:
-        """One draw."""
+        """One draw from the normal distribution.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The random generator.
+
+        Returns
+        -------
+        float
+        """
         return float(rng.normal(self.mean, self.std))
 
     def probe_values(self) -> list[Any]:
@@ -671,7 +769,17 @@ class Choice(_Strict):
     values: Annotated[list[float | str], Field(min_length=1)]
 
     def draw(self, rng: np.random.Generator) -> float | str:
-        """One draw."""
+        """One of the values, equally likely.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The random generator.
+
+        Returns
+        -------
+        float or str
+        """
         return self.values[int(rng.integers(len(self.values)))]
 
     def probe_values(self) -> list[Any]:
@@ -840,12 +948,34 @@ class Card(_Strict):
         return self.record.rate_hz if self.record.rate_hz is not None else self.controller_rate_hz
 
     def frame_times_s(self, rate_hz: float | None = None) -> np.ndarray:
-        """Times of the frames of a run at ``rate_hz`` (default: controller rate), [0, duration)."""
+        """Times of the frames of a run at ``rate_hz`` (default: controller rate), [0, duration).
+
+        Parameters
+        ----------
+        rate_hz : float, optional
+            Frame rate, Hz; the controller rate when omitted.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``round(duration_s * rate_hz)`` times, s.
+        """
         rate = float(rate_hz if rate_hz is not None else self.controller_rate_hz)
         return np.arange(int(round(self.duration_s * rate))) / rate
 
     def stick_inputs_norm(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(lateral, longitudinal, pedals)`` at ``t_s``; zeros when the card has no stick."""
+        """``(lateral, longitudinal, pedals)`` at ``t_s``; zeros when the card has no stick.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Normalized stick and pedal positions.
+        """
         t = np.asarray(t_s, dtype=np.float64)
         if self.stick is None:
             return np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)
@@ -861,6 +991,16 @@ class Card(_Strict):
 
         From the stick shapes through the command gradients, or from the rate-command shapes
         (deg/s) directly; zeros when the card has neither.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray
+            Times, s.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(p, q, r)`` commands, rad/s.
         """
         t = np.asarray(t_s, dtype=np.float64)
         if self.rate_commands is not None:
@@ -883,6 +1023,11 @@ class Card(_Strict):
             Times in seconds.
         seed : int, optional
             Run seed for noise disturbances (default: the card's seed).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Moment per axis, lbf*ft, one value per time.
         """
         t = np.asarray(t_s, dtype=np.float64)
         run_seed = self.seed if seed is None else seed

@@ -80,7 +80,18 @@ class Step:
     rise_s: NonNegative = 0.0
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         return self.amplitude * _edge(_as_times(t_s), self.start_s, self.rise_s)
 
 
@@ -95,7 +106,18 @@ class Ramp:
     amplitude: float
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         return self.amplitude * _edge(_as_times(t_s), self.start_s, self.duration_s)
 
 
@@ -115,7 +137,18 @@ class Pulse:
         _check_rise(self.rise_s, self.duration_s, "duration_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         t = _as_times(t_s)
         return _pulse_train(t, self.start_s, [self.duration_s], [1.0], self.amplitude, self.rise_s)
 
@@ -135,7 +168,18 @@ class Doublet:
         _check_rise(self.rise_s, self.half_period_s, "half_period_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         h = self.half_period_s
         return _pulse_train(
             _as_times(t_s), self.start_s, [h, h], [1.0, -1.0], self.amplitude, self.rise_s
@@ -157,7 +201,18 @@ class Multistep3211:
         _check_rise(self.rise_s, self.unit_s, "unit_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         u = self.unit_s
         return _pulse_train(
             _as_times(t_s),
@@ -186,7 +241,18 @@ class Sine:
             raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         t = _as_times(t_s)
         phase_rad = 2.0 * np.pi * self.frequency_hz * (t - self.start_s) + np.deg2rad(
             self.phase_deg
@@ -212,7 +278,18 @@ class Sweep:
     spacing: Literal["linear", "log"] = "linear"
 
     def phase_rad(self, t_s: np.ndarray) -> np.ndarray:
-        """Instantaneous phase at each time (0 at ``start_s``, clipped to the sweep)."""
+        """Instantaneous phase at each time (0 at ``start_s``, clipped to the sweep).
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Phase, rad (held at its end value after the sweep).
+        """
         tau = np.clip(_as_times(t_s) - self.start_s, 0.0, self.duration_s)
         f0, f1, dur = self.f0_hz, self.f1_hz, self.duration_s
         if self.spacing == "linear" or np.isclose(f0, f1):
@@ -223,7 +300,18 @@ class Sweep:
         return 2.0 * np.pi * cycles
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         t = _as_times(t_s)
         inside = _window(t, self.start_s, self.start_s + self.duration_s)
         return self.amplitude * np.sin(self.phase_rad(t)) * inside
@@ -248,7 +336,18 @@ class Table:
             raise ValueError("times_s must be strictly increasing")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         return np.interp(_as_times(t_s), self.times_s, self.values)
 
 
@@ -278,7 +377,18 @@ class BandLimitedNoise:
         return freqs_hz, phases_rad
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value at each time of ``t_s``."""
+        """Value of the shape at each time of ``t_s``.
+
+        Parameters
+        ----------
+        t_s : numpy.ndarray or float
+            Times, s from the start of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
+        """
         t = _as_times(t_s)
         freqs_hz, phases_rad = self._spectrum()
         total = np.zeros_like(t)

@@ -125,6 +125,11 @@ class Bridge:
     on_text : callable, optional
         ``on_text(boot_s, severity, text)`` for every STATUSTEXT sent (the console log of
         ``harness serve``).
+
+    Raises
+    ------
+    ValueError
+        When ``options.speed`` is not a positive finite number.
     """
 
     def __init__(
@@ -173,11 +178,26 @@ class Bridge:
 
     # --- sending ------------------------------------------------------------------------
     def send(self, msg: mavlink2.MAVLink_message) -> None:
-        """Send one message on every link (and into the tlog)."""
+        """Send one message on every link (and into the tlog).
+
+        Parameters
+        ----------
+        msg : MAVLink_message
+            The message, encoded with this bridge's MAVLink instance.
+        """
         self.mav.send(msg)
 
     def statustext(self, text: str, severity: int | None = None) -> None:
-        """Send a STATUSTEXT, in 50-character chunks when longer (and tell ``on_text``)."""
+        """Send a STATUSTEXT, in 50-character chunks when longer (and tell ``on_text``).
+
+        Parameters
+        ----------
+        text : str
+            The text (UTF-8; longer texts go out as chunks sharing one id).
+        severity : int, optional
+            MAV_SEVERITY; when omitted, chosen from the text (aborts and crashes CRITICAL,
+            failed criteria WARNING, faults NOTICE, else INFO).
+        """
         if severity is None:
             severity = _severity(text)
         if self.on_text is not None:
@@ -202,17 +222,40 @@ class Bridge:
         ))
 
     def after_ack(self, action: Callable[[], None]) -> None:
-        """Run ``action`` right after the COMMAND_ACK of the command being handled."""
+        """Run ``action`` right after the COMMAND_ACK of the command being handled.
+
+        Parameters
+        ----------
+        action : callable
+            Called with no arguments.
+        """
         self._after_ack.append(action)
 
     def can_send_once(self, msg_id: int) -> bool:
-        """Whether MAV_CMD_REQUEST_MESSAGE can send ``msg_id``."""
+        """Whether MAV_CMD_REQUEST_MESSAGE can send ``msg_id``.
+
+        Parameters
+        ----------
+        msg_id : int
+            MAVLink message id.
+
+        Returns
+        -------
+        bool
+            True for AUTOPILOT_VERSION, HEARTBEAT and every streamed telemetry message.
+        """
         return msg_id in (
             M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, M.MAVLINK_MSG_ID_HEARTBEAT,
         ) or self.scheduler.supports(msg_id)
 
     def send_once(self, msg_id: int) -> None:
-        """Send one message now (requested by MAV_CMD_REQUEST_MESSAGE and friends)."""
+        """Send one message now (requested by MAV_CMD_REQUEST_MESSAGE and friends).
+
+        Parameters
+        ----------
+        msg_id : int
+            MAVLink message id; check it first with :meth:`can_send_once`.
+        """
         if msg_id == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
             self.send(self.autopilot_version())
         elif msg_id == M.MAVLINK_MSG_ID_HEARTBEAT:
@@ -438,7 +481,24 @@ class Bridge:
 
     # --- cards --------------------------------------------------------------------------
     def card_by_number(self, number: int) -> Card | None:
-        """Card 0 (the serve card with CARD_* initial conditions) or shipped card k."""
+        """Card 0 (the serve card with CARD_* initial conditions) or shipped card k.
+
+        Parameters
+        ----------
+        number : int
+            0 for the serve card at the ``CARD_ALT_FT``, ``CARD_MACH`` and ``CARD_HDG_DEG``
+            parameters, k >= 1 for the k-th shipped card (sorted by name).
+
+        Returns
+        -------
+        Card or None
+            The card; None when there is no shipped card ``number``.
+
+        Raises
+        ------
+        CardError
+            When the card or the initial conditions do not validate.
+        """
         if number == 0:
             s = self.settings
             return apply_overrides(self.vehicle.serve_card, {
@@ -454,7 +514,23 @@ class Bridge:
         return load_card(cards[number - 1])
 
     def load_card(self, number: int, *, timeline: bool, fly_card: bool) -> int:
-        """Load (and maybe fly) a card by number; a MAV_RESULT."""
+        """Load (and maybe fly) a card by number; a card being flown is stopped first.
+
+        Parameters
+        ----------
+        number : int
+            Card number, as for :meth:`card_by_number`.
+        timeline : bool
+            Piloted only: keep the card's faults, gyro faults and disturbances.
+        fly_card : bool
+            Fly the card's own inputs and timeline.
+
+        Returns
+        -------
+        int
+            MAV_RESULT: ACCEPTED, DENIED when there is no such card, FAILED when it does not
+            load (the reason goes out as a STATUSTEXT).
+        """
         try:
             card = self.card_by_number(number)
         except Exception as exc:

@@ -234,7 +234,18 @@ def _as_int(x: float) -> int | None:
 
 
 def command_params(msg: mavlink2.MAVLink_message) -> list[float]:
-    """param1..param7 of a COMMAND_LONG, or param1..4, x, y, z of a COMMAND_INT."""
+    """param1..param7 of a COMMAND_LONG, or param1..4, x, y, z of a COMMAND_INT.
+
+    Parameters
+    ----------
+    msg : MAVLink_message
+        A COMMAND_LONG or COMMAND_INT.
+
+    Returns
+    -------
+    list of float
+        Seven values (COMMAND_INT's integer x, y converted as they are, unscaled).
+    """
     if msg.get_type() == "COMMAND_LONG":
         names = ("param1", "param2", "param3", "param4", "param5", "param6", "param7")
     else:
@@ -243,7 +254,22 @@ def command_params(msg: mavlink2.MAVLink_message) -> list[float]:
 
 
 def execute(bridge: Bridge, command: int, params: list[float]) -> int:
-    """Run one command; its MAV_RESULT (UNSUPPORTED when unknown)."""
+    """Run one command; its MAV_RESULT (UNSUPPORTED when unknown).
+
+    Parameters
+    ----------
+    bridge : Bridge
+        The bridge the command acts on.
+    command : int
+        MAV_CMD id.
+    params : list of float
+        The seven parameters (see :func:`command_params`).
+
+    Returns
+    -------
+    int
+        MAV_RESULT of the handler, UNSUPPORTED when no handler knows the command.
+    """
     handler = HANDLERS.get(command)
     if handler is None:
         return UNSUPPORTED

@@ -108,7 +108,22 @@ def _param(t: float, text: str, name: str, value: float, ptype: int = REAL32) ->
 
 
 def fault_actions(card: Card) -> list[Action]:
-    """The card's faults and gyro faults as MAVLink actions, in time order."""
+    """The card's faults and gyro faults as MAVLink actions, in time order.
+
+    Locks and effectiveness losses become ``SIM_*`` parameter sets, stuck, float and
+    hardover surfaces and gyro failures MAV_CMD_INJECT_FAILURE, gyro bias and noise
+    parameter sets; a fault with an end gets a FAILURE_TYPE_OK action at its end.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+
+    Returns
+    -------
+    list of Action
+        Sorted by time (s).
+    """
     out: list[Action] = []
     servo = M.FAILURE_UNIT_SYSTEM_SERVO
     for f in card.faults:
@@ -153,6 +168,18 @@ def stick_schedule(card: Card, t_s: np.ndarray) -> np.ndarray:
 
     Rate-command cards are turned into stick positions through the command gradients.
 
+    Parameters
+    ----------
+    card : Card
+        The card (stick inputs or rate commands).
+    t_s : numpy.ndarray
+        Times, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        Normalized stick positions, -1..1, one row per time.
+
     Raises
     ------
     UserError
@@ -171,7 +198,18 @@ def stick_schedule(card: Card, t_s: np.ndarray) -> np.ndarray:
 
 
 def check_flyable(card: Card) -> None:
-    """Refuse cards whose criteria need signals MAVLink does not carry."""
+    """Refuse cards whose criteria need signals MAVLink does not carry.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+
+    Raises
+    ------
+    UserError
+        When a criterion's signal is not a standard telemetry column.
+    """
     carried = set(TELEMETRY_COLUMNS)
     for crit in card.criteria:
         signal = getattr(crit, "signal", None)
@@ -259,7 +297,17 @@ class CardDriver:
 
     # --- setup ------------------------------------------------------------------------
     def setup(self) -> None:
-        """Load the card, set the controller, request rows, reset to trim at t = 0."""
+        """Load the card, set the controller, request rows, reset to trim at t = 0.
+
+        Raises
+        ------
+        UserError
+            When the vehicle does not load the card, refuses or does not echo a parameter
+            or command, a controller parameter has no MAVLink parameter, or the telemetry
+            row stream is refused.
+        NoAnswer
+            When the telemetry row stream request is not acknowledged in time.
+        """
         gs, card = self.gs, self.card
         number = shipped_number(card)
         if number == 0:
@@ -396,7 +444,17 @@ class CardDriver:
 
 
 def shipped_number(card: Card) -> int:
-    """The card's MAV_CMD_USER_1 number: k for the k-th shipped card equal to it, else 0."""
+    """The card's MAV_CMD_USER_1 number: k for the k-th shipped card equal to it, else 0.
+
+    Parameters
+    ----------
+    card : Card
+        The card (compared field by field; shipped cards that do not load are skipped).
+
+    Returns
+    -------
+    int
+    """
     for k, path in enumerate(shipped_cards().values(), start=1):
         try:
             if load_card(path) == card:
@@ -413,7 +471,23 @@ def _default_config() -> Any:
 
 
 def build_metrics(card: Card, driver: CardDriver, seed: int, wall_s: float) -> dict[str, Any]:
-    """``metrics.json`` content: the fields of ``harness run`` plus ``mavlink`` diagnostics."""
+    """``metrics.json`` content: the fields of ``harness run`` plus ``mavlink`` diagnostics.
+
+    Parameters
+    ----------
+    card : Card
+        The card flown.
+    driver : CardDriver
+        The driver that flew it (telemetry, abort reason, diagnostics).
+    seed : int
+        Run seed.
+    wall_s : float
+        Wall-clock duration of the flight, s.
+
+    Returns
+    -------
+    dict
+    """
     from harness.run import judge
 
     tel = driver.telemetry()
@@ -429,6 +503,25 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
              timeout_s: float = _CONNECT_TIMEOUT_S, plots: bool = True) -> dict[str, Any]:
     """Fly a card against a live vehicle; write ``metrics.json``, ``telemetry.parquet``,
     ``card.yaml`` and (with ``plots``) the plots of ``harness run``.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+    url : str
+        Link to the vehicle, ``udpin:HOST:PORT`` or ``udpout:HOST:PORT``.
+    out_dir : Path
+        Output folder.
+    seed : int, optional
+        Run seed; the card's seed when omitted.
+    key : bytes, optional
+        MAVLink 2 signing key.
+    tlog : Path, optional
+        File to log every packet to.
+    timeout_s : float
+        How long to wait for the vehicle's first HEARTBEAT, s.
+    plots : bool
+        Write the PNG plots.
 
     Returns
     -------
@@ -458,7 +551,11 @@ def fly_card(card: Card, url: str, out_dir: Path, *, seed: int | None = None,
             station.wait_heartbeat(timeout_s)
         except NoAnswer:
             raise UserError(f"no vehicle heard on {url} within {timeout_s:g} s") from None
-        driver.setup()
+        try:
+            driver.setup()
+        except NoAnswer as exc:
+            raise UserError(f"{url}: the vehicle stopped answering while the card was set "
+                            f"up: {exc}") from None
         started = time.perf_counter()
         try:
             driver.fly()

@@ -71,7 +71,13 @@ class GroundStation:
         return self.radio.links[0]
 
     def send(self, msg: mavlink2.MAVLink_message) -> None:
-        """Send one message."""
+        """Send one message.
+
+        Parameters
+        ----------
+        msg : MAVLink_message
+            The message.
+        """
         self.mav.send(msg)
 
     def heartbeat(self) -> None:
@@ -80,7 +86,20 @@ class GroundStation:
                                             M.MAV_STATE_ACTIVE))
 
     def poll(self, timeout_s: float = 0.0) -> list[mavlink2.MAVLink_message]:
-        """Receive what is pending, waiting up to ``timeout_s`` for the first packet."""
+        """Receive what is pending, waiting up to ``timeout_s`` for the first packet.
+
+        Sends our HEARTBEAT when one is due (once a second).
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait for the first packet, s; 0 does not wait.
+
+        Returns
+        -------
+        list of MAVLink_message
+            Every message received, in order.
+        """
         now = time.monotonic()
         if now >= self._next_heartbeat:
             self.heartbeat()
@@ -105,8 +124,18 @@ class GroundStation:
 
         Parameters
         ----------
+        predicate : callable
+            ``predicate(msg) -> bool``.
+        timeout_s : float
+            Longest wait, s.
         resend : callable, optional
             Called at once and again every ``resend_s`` until the answer comes.
+        resend_s : float
+            Resend period, s.
+
+        Returns
+        -------
+        MAVLink_message
 
         Raises
         ------
@@ -134,18 +163,71 @@ class GroundStation:
             self._waiters.remove((predicate, box))
 
     def wait_type(self, kind: str, timeout_s: float = 5.0) -> mavlink2.MAVLink_message:
-        """The first message of a type (from the vehicle)."""
+        """The first message of a type (from the vehicle).
+
+        Parameters
+        ----------
+        kind : str
+            Message type, e.g. ``"HEARTBEAT"``.
+        timeout_s : float
+            Longest wait, s.
+
+        Returns
+        -------
+        MAVLink_message
+
+        Raises
+        ------
+        NoAnswer
+            When none arrives in time.
+        """
         return self.wait(lambda m: m.get_type() == kind and _from_vehicle(m), timeout_s)
 
     def wait_heartbeat(self, timeout_s: float = 10.0) -> mavlink2.MAVLink_message:
-        """The vehicle's HEARTBEAT (sends ours meanwhile so a ``udpin`` vehicle hears us)."""
+        """The vehicle's HEARTBEAT (sends ours meanwhile so a ``udpin`` vehicle hears us).
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait, s.
+
+        Returns
+        -------
+        MAVLink_message
+
+        Raises
+        ------
+        NoAnswer
+            When no HEARTBEAT arrives in time.
+        """
         return self.wait(lambda m: m.get_type() == "HEARTBEAT" and _from_vehicle(m), timeout_s,
                          resend=self.heartbeat, resend_s=0.5)
 
     # --- parameters ---------------------------------------------------------------------
     def param_set(self, name: str, value: float, kind: int = REAL32,
                   timeout_s: float = 3.0) -> float:
-        """Set a parameter; the value the vehicle echoes (the old one if refused)."""
+        """Set a parameter; the value the vehicle echoes (the old one if refused).
+
+        Parameters
+        ----------
+        name : str
+            Parameter name.
+        value : float
+            New value (in the parameter's unit, e.g. deg for ``SIM_LOCK_SRV*``).
+        kind : int
+            MAV_PARAM_TYPE it is sent as (REAL32 or INT32).
+        timeout_s : float
+            Longest wait for the echo, s (the PARAM_SET is resent every second).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        NoAnswer
+            When no PARAM_VALUE of that name arrives in time.
+        """
         field = encode_value(kind, value)
 
         def resend() -> None:
@@ -156,12 +238,39 @@ class GroundStation:
         return decode_value(msg.param_type, msg.param_value)
 
     def param_set_nowait(self, name: str, value: float, kind: int = REAL32) -> None:
-        """Send a PARAM_SET without waiting for its echo."""
+        """Send a PARAM_SET without waiting for its echo.
+
+        Parameters
+        ----------
+        name : str
+            Parameter name.
+        value : float
+            New value.
+        kind : int
+            MAV_PARAM_TYPE it is sent as (REAL32 or INT32).
+        """
         self.send(self.mav.param_set_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
                                             name.encode(), encode_value(kind, value), kind))
 
     def param_get(self, name: str, timeout_s: float = 3.0) -> tuple[float, int]:
-        """(value, MAV_PARAM_TYPE) of one parameter, read by name."""
+        """(value, MAV_PARAM_TYPE) of one parameter, read by name.
+
+        Parameters
+        ----------
+        name : str
+            Parameter name.
+        timeout_s : float
+            Longest wait, s (the request is resent every second).
+
+        Returns
+        -------
+        tuple of (float, int)
+
+        Raises
+        ------
+        NoAnswer
+            When no PARAM_VALUE of that name arrives in time.
+        """
         def resend() -> None:
             self.send(self.mav.param_request_read_encode(
                 VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID, name.encode(), -1))
@@ -170,7 +279,22 @@ class GroundStation:
         return decode_value(msg.param_type, msg.param_value), int(msg.param_type)
 
     def param_list(self, timeout_s: float = 10.0) -> dict[str, tuple[float, int, int]]:
-        """Every parameter: name -> (value, type, index)."""
+        """Every parameter: name -> (value, type, index).
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait for the whole list, s (requested once, not resent).
+
+        Returns
+        -------
+        dict of str to tuple of (float, int, int)
+
+        Raises
+        ------
+        NoAnswer
+            When the list is not complete in time.
+        """
         got: dict[str, tuple[float, int, int]] = {}
         count = [-1]
 
@@ -189,7 +313,27 @@ class GroundStation:
 
     # --- commands -----------------------------------------------------------------------
     def command(self, command: int, *params: float, timeout_s: float = 5.0) -> int:
-        """Send a COMMAND_LONG (retried) and return the MAV_RESULT of its COMMAND_ACK."""
+        """Send a COMMAND_LONG (retried) and return the MAV_RESULT of its COMMAND_ACK.
+
+        Parameters
+        ----------
+        command : int
+            MAV_CMD id.
+        *params : float
+            Up to seven parameters; missing ones are 0.
+        timeout_s : float
+            Longest wait for the ack, s (resent every 1.5 s, confirmation counting up).
+
+        Returns
+        -------
+        int
+            MAV_RESULT.
+
+        Raises
+        ------
+        NoAnswer
+            When no COMMAND_ACK of that command arrives in time.
+        """
         p = [float(x) for x in params] + [0.0] * (7 - len(params))
         confirmation = [0]
 
@@ -203,14 +347,41 @@ class GroundStation:
         return int(msg.result)
 
     def command_nowait(self, command: int, *params: float) -> None:
-        """Send a COMMAND_LONG once, without waiting for the ack."""
+        """Send a COMMAND_LONG once, without waiting for the ack.
+
+        Parameters
+        ----------
+        command : int
+            MAV_CMD id.
+        *params : float
+            Up to seven parameters; missing ones are 0.
+        """
         p = [float(x) for x in params] + [0.0] * (7 - len(params))
         self.send(self.mav.command_long_encode(VEHICLE_SYSTEM_ID, VEHICLE_COMPONENT_ID,
                                                command, 0, *p))
 
     def request_message(self, msg_id: int, kind: str,
                         timeout_s: float = 5.0) -> mavlink2.MAVLink_message:
-        """MAV_CMD_REQUEST_MESSAGE (retried) and the message it brings."""
+        """MAV_CMD_REQUEST_MESSAGE (retried) and the message it brings.
+
+        Parameters
+        ----------
+        msg_id : int
+            MAVLink message id requested.
+        kind : str
+            Type name of that message, e.g. ``"AUTOPILOT_VERSION"``.
+        timeout_s : float
+            Longest wait, s.
+
+        Returns
+        -------
+        MAVLink_message
+
+        Raises
+        ------
+        NoAnswer
+            When the message does not arrive in time.
+        """
         def resend() -> None:
             self.command_nowait(M.MAV_CMD_REQUEST_MESSAGE, msg_id)
 
@@ -218,13 +389,40 @@ class GroundStation:
                          resend=resend, resend_s=1.5)
 
     def set_message_rate(self, msg_id: int, rate_hz: float, timeout_s: float = 5.0) -> int:
-        """MAV_CMD_SET_MESSAGE_INTERVAL at a rate (0: off); the MAV_RESULT."""
+        """MAV_CMD_SET_MESSAGE_INTERVAL at a rate (0: off); the MAV_RESULT.
+
+        Parameters
+        ----------
+        msg_id : int
+            MAVLink message id.
+        rate_hz : float
+            Rate, Hz; 0 or below stops the stream.
+        timeout_s : float
+            Longest wait for the ack, s.
+
+        Returns
+        -------
+        int
+            MAV_RESULT.
+
+        Raises
+        ------
+        NoAnswer
+            When no ack arrives in time.
+        """
         interval = -1 if rate_hz <= 0 else round(1e6 / rate_hz)
         return self.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, msg_id, interval,
                             timeout_s=timeout_s)
 
     def manual_control(self, lateral: float, longitudinal: float, pedals: float) -> None:
-        """MANUAL_CONTROL from normalized stick positions (aft stick and right + positive)."""
+        """MANUAL_CONTROL from normalized stick positions (aft stick and right + positive).
+
+        Parameters
+        ----------
+        lateral, longitudinal, pedals : float
+            Stick positions, -1..1 (clipped; non-finite values send 0). Longitudinal is
+            sent negated, as MANUAL_CONTROL's x is positive forward.
+        """
         def scaled(v: float) -> int:
             v = 0.0 if not math.isfinite(v) else max(-1.0, min(1.0, v))
             return int(round(1000 * v))
@@ -254,6 +452,8 @@ __all__ = ["GroundStation", "NoAnswer", "ServeProcess", "INT32", "REAL32"]
 class ServeProcess:
     """A ``harness serve`` subprocess on loopback, for scripts and tests.
 
+    Use as a context manager; on exit the process gets SIGINT and is waited for.
+
     Parameters
     ----------
     args : list of str
@@ -261,9 +461,7 @@ class ServeProcess:
         a free loopback port (``--listen udpin:127.0.0.1:0``) and, unless ``args`` has an
         ``--out``, sends nowhere else (``--out none``).
     startup_s : float
-        Longest wait for the process to print its listening address.
-
-    Use as a context manager; on exit the process gets SIGINT and is waited for.
+        Longest wait for the process to print its listening address, s.
     """
 
     def __init__(self, args: list[str] | None = None, startup_s: float = 60.0) -> None:
@@ -316,7 +514,25 @@ class ServeProcess:
         return self.proc.poll() is None
 
     def stop(self, timeout_s: float = 30.0, signum: int | None = None) -> int:
-        """Signal (SIGINT by default), wait, and return the exit code (output kept)."""
+        """Signal (SIGINT by default), wait, and return the exit code (output kept).
+
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait for the process to exit, s.
+        signum : int, optional
+            Signal to send instead of SIGINT.
+
+        Returns
+        -------
+        int
+            The process' exit code.
+
+        Raises
+        ------
+        subprocess.TimeoutExpired
+            When it did not exit in time (it is killed first).
+        """
         import queue
         import signal
 

@@ -72,6 +72,16 @@ class Endpoint:
 def parse_endpoint(url: str) -> Endpoint:
     """Parse ``udpin:HOST:PORT`` or ``udpout:HOST:PORT``.
 
+    Parameters
+    ----------
+    url : str
+        The address (surrounding blanks ignored); port 0 is allowed for ``udpin`` only.
+
+    Returns
+    -------
+    Endpoint
+        Mode, host and port.
+
     Raises
     ------
     ValueError
@@ -93,7 +103,17 @@ def parse_endpoint(url: str) -> Endpoint:
 
 
 def is_loopback(host: str) -> bool:
-    """Whether ``host`` is a loopback address (``localhost`` counts)."""
+    """Whether ``host`` is a loopback address (``localhost`` counts).
+
+    Parameters
+    ----------
+    host : str
+        Host name or IP address; other names are not resolved (False).
+
+    Returns
+    -------
+    bool
+    """
     if host == "localhost":
         return True
     try:
@@ -115,7 +135,13 @@ class LinkStats:
     reasons: dict[str, int] = field(default_factory=dict)
 
     def count_drop(self, reason: str) -> None:
-        """Count one dropped packet under a short reason."""
+        """Count one dropped packet under a short reason.
+
+        Parameters
+        ----------
+        reason : str
+            Why it was dropped; its first three words are the key it is counted under.
+        """
         self.dropped += 1
         key = reason.split(" ", 3)[:3]
         text = " ".join(key)
@@ -126,6 +152,16 @@ def load_signing_key(path: str | Path) -> bytes:
     """Read a 32-byte MAVLink signing key from a file.
 
     The file holds 32 raw bytes, or 64 hex digits, or a passphrase (its SHA-256 is the key).
+
+    Parameters
+    ----------
+    path : str or Path
+        The key file.
+
+    Returns
+    -------
+    bytes
+        The 32-byte key.
 
     Raises
     ------
@@ -150,6 +186,17 @@ def load_signing_key(path: str | Path) -> bytes:
 
 def signing_key_option(path: str | Path | None, option: str = "--signing-key") -> bytes | None:
     """The signing key named by a command-line option (None when the option is not given).
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The key file given to the option (see :func:`load_signing_key`).
+    option : str
+        The option's name, for the error message.
+
+    Returns
+    -------
+    bytes or None
 
     Raises
     ------
@@ -181,6 +228,11 @@ def new_parser(
         packets are refused unless ``allow_unsigned(msg_id)`` says otherwise.
     allow_unsigned : callable, optional
         Message ids accepted without a valid signature (e.g. heartbeats, reads).
+
+    Returns
+    -------
+    MAVLink
+        The parser (system and component id 0, no output file).
     """
     parser = mavlink2.MAVLink(None, 0, 0)
     parser.robust_parsing = True
@@ -292,7 +344,13 @@ class UdpLink:
         return out
 
     def send(self, packet: bytes) -> None:
-        """Send one packet to every peer; OS errors are counted, never raised."""
+        """Send one packet to every peer; OS errors are counted, never raised.
+
+        Parameters
+        ----------
+        packet : bytes
+            An encoded MAVLink packet.
+        """
         for peer in self.peers:
             try:
                 self.sock.sendto(packet, peer)
@@ -321,7 +379,15 @@ class Tlog:
         self.count = 0
 
     def write(self, packet: bytes, when_s: float | None = None) -> None:
-        """Append one packet stamped with ``when_s`` (Unix seconds, default now)."""
+        """Append one packet stamped with ``when_s`` (no-op once the log is closed).
+
+        Parameters
+        ----------
+        packet : bytes
+            An encoded MAVLink packet.
+        when_s : float, optional
+            Time stamp, Unix seconds; now when omitted (stored as big-endian microseconds).
+        """
         if self._file is None:
             return
         stamp_us = int((time.time() if when_s is None else when_s) * 1e6)
@@ -342,6 +408,17 @@ class Tlog:
 
 def tlog_option(path: str | Path | None, option: str = "--tlog") -> Tlog | None:
     """Open the ``.tlog`` named by a command-line option (None when it is not given).
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The file to create.
+    option : str
+        The option's name, for the error message.
+
+    Returns
+    -------
+    Tlog or None
 
     Raises
     ------

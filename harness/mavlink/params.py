@@ -125,7 +125,23 @@ class Param:
     apply: Callable[[float], None]
 
     def check(self, value: float) -> float:
-        """The value to apply, or :class:`Refused`."""
+        """The value to apply, or :class:`Refused`.
+
+        Parameters
+        ----------
+        value : float
+            The value asked for.
+
+        Returns
+        -------
+        float
+            The value, an INT32 one as a whole float.
+
+        Raises
+        ------
+        Refused
+            When it is not finite, not an integer for INT32, or outside the range.
+        """
         if not math.isfinite(value):
             raise Refused(f"{self.name}: {value} is not a number")
         if self.kind == INT32:
@@ -138,14 +154,39 @@ class Param:
 
 
 def encode_value(kind: int, value: float) -> float:
-    """Float field of PARAM_VALUE: REAL32 as is, INT32 bytewise."""
+    """Float field of PARAM_VALUE: REAL32 as is, INT32 bytewise.
+
+    Parameters
+    ----------
+    kind : int
+        MAV_PARAM_TYPE of the parameter; INT32 packs the rounded integer's bytes into the
+        float, any other kind is sent as a float.
+    value : float
+        The value.
+
+    Returns
+    -------
+    float
+    """
     if kind == INT32:
         return struct.unpack("<f", struct.pack("<i", int(round(value))))[0]
     return float(value)
 
 
 def decode_value(sent_kind: int, field: float) -> float:
-    """Number carried by a PARAM_SET float field typed ``sent_kind``."""
+    """Number carried by a PARAM_SET float field typed ``sent_kind``.
+
+    Parameters
+    ----------
+    sent_kind : int
+        MAV_PARAM_TYPE the sender used; integer types are read bytewise from the float.
+    field : float
+        The ``param_value`` field.
+
+    Returns
+    -------
+    float
+    """
     if sent_kind in _INT_TYPES:
         raw = struct.pack("<f", field)
         if sent_kind in (mavlink2.MAV_PARAM_TYPE_UINT8, mavlink2.MAV_PARAM_TYPE_INT8):
@@ -218,6 +259,17 @@ def controller_param_names(config: Any) -> dict[str, tuple[str, int | None]]:
 
     Fields ``mode`` (``CTL_MODE``), ``dt_s`` (the card's frame rate), strings and mappings
     are left out.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+        A controller configuration (any dataclass instance).
+
+    Returns
+    -------
+    dict of str to tuple of (str, int or None)
+        Names of at most 16 characters; a 3-tuple field gets ``_P/_Q/_R`` or
+        ``_ROLL/_PITCH/_YAW`` suffixes, a longer tuple ``_SRV<n>``.
     """
     names: dict[str, tuple[str, int | None]] = {}
     for f in dataclasses.fields(config):
@@ -291,12 +343,40 @@ class ParamTable:
         return len(self.params)
 
     def get(self, name: str) -> Param | None:
-        """Parameter by name (None if unknown)."""
+        """Parameter by name (None if unknown).
+
+        Parameters
+        ----------
+        name : str
+            Parameter name.
+
+        Returns
+        -------
+        Param or None
+        """
         i = self.index.get(name)
         return None if i is None else self.params[i]
 
     def set(self, name: str, value: float) -> float:
-        """Set a parameter; return the value in force. Raises :class:`Refused`."""
+        """Set a parameter; return the value in force.
+
+        Parameters
+        ----------
+        name : str
+            Parameter name.
+        value : float
+            New value.
+
+        Returns
+        -------
+        float
+            The value read back after applying it.
+
+        Raises
+        ------
+        Refused
+            When there is no such parameter or the value is refused (see :meth:`Param.check`).
+        """
         param = self.get(name)
         if param is None:
             raise Refused(f"no parameter {name}")
@@ -418,6 +498,8 @@ class ParamServer:
     ----------
     table : ParamTable
         The parameters.
+    mav : MAVLink
+        Encoder of the PARAM_VALUE messages.
     send : callable
         ``send(message)`` to every ground station.
     warn : callable
@@ -437,7 +519,18 @@ class ParamServer:
         self._queue: list[int] = []
 
     def value_message(self, index: int) -> mavlink2.MAVLink_message:
-        """PARAM_VALUE of the parameter at ``index``."""
+        """PARAM_VALUE of the parameter at ``index``.
+
+        Parameters
+        ----------
+        index : int
+            Index in the table.
+
+        Returns
+        -------
+        MAVLink_message
+            The PARAM_VALUE; a non-finite value is sent as 0.
+        """
         p = self.table.params[index]
         value = p.get()
         if not math.isfinite(value):
@@ -447,7 +540,22 @@ class ParamServer:
         )
 
     def handle(self, msg: mavlink2.MAVLink_message) -> bool:
-        """Handle a parameter message; False if ``msg`` is not one."""
+        """Handle a parameter message; False if ``msg`` is not one.
+
+        PARAM_REQUEST_LIST queues every parameter, PARAM_REQUEST_READ answers at once,
+        PARAM_SET applies the value and echoes the value in force; refusals and unknown
+        names are reported through ``warn``.
+
+        Parameters
+        ----------
+        msg : MAVLink_message
+            A received message.
+
+        Returns
+        -------
+        bool
+            True when it was a parameter message (handled, even if refused).
+        """
         kind = msg.get_type()
         if kind == "PARAM_REQUEST_LIST":
             self._queue = list(range(len(self.table)))

@@ -150,25 +150,79 @@ class StreamScheduler:
         }
 
     def supports(self, msg_id: int) -> bool:
-        """Whether ``msg_id`` is a streamed message."""
+        """Whether ``msg_id`` is a streamed message.
+
+        Parameters
+        ----------
+        msg_id : int
+            MAVLink message id.
+
+        Returns
+        -------
+        bool
+        """
         return msg_id in self._streams
 
     def set_interval(self, msg_id: int, interval_us: int | None, now_us: int) -> None:
-        """Set one stream's interval (None: off; below one frame: one per frame)."""
+        """Set one stream's interval (None: off; below one frame: one per frame).
+
+        Parameters
+        ----------
+        msg_id : int
+            A streamed message id.
+        interval_us : int or None
+            Interval, us.
+        now_us : int
+            Vehicle time, us; the stream is next due then.
+
+        Raises
+        ------
+        KeyError
+            When ``msg_id`` is not streamed.
+        """
         stream = self._streams[msg_id]
         stream.interval_us = None if interval_us is None else max(self.frame_us, interval_us)
         stream.next_due_us = now_us
 
     def set_default(self, msg_id: int, now_us: int) -> None:
-        """Return one stream to its default rate."""
+        """Return one stream to its default rate.
+
+        Parameters
+        ----------
+        msg_id : int
+            A streamed message id.
+        now_us : int
+            Vehicle time, us.
+        """
         self.set_interval(msg_id, _interval_us(DEFAULT_RATES_HZ[msg_id]), now_us)
 
     def interval_us(self, msg_id: int) -> int | None:
-        """Current interval of one stream (None when off)."""
+        """Current interval of one stream (None when off).
+
+        Parameters
+        ----------
+        msg_id : int
+            A streamed message id.
+
+        Returns
+        -------
+        int or None
+            Interval, us.
+        """
         return self._streams[msg_id].interval_us
 
     def due(self, now_us: int) -> list[int]:
-        """Message ids due at ``now_us``; advances their schedules."""
+        """Message ids due at ``now_us``; advances their schedules.
+
+        Parameters
+        ----------
+        now_us : int
+            Vehicle time, us.
+
+        Returns
+        -------
+        list of int
+        """
         out = []
         for msg_id, stream in self._streams.items():
             if stream.interval_us is None or now_us < stream.next_due_us:
@@ -180,13 +234,30 @@ class StreamScheduler:
         return out
 
     def resync(self, now_us: int) -> None:
-        """Restart every schedule at ``now_us`` (after the clock jumps)."""
+        """Restart every schedule at ``now_us`` (after the clock jumps).
+
+        Parameters
+        ----------
+        now_us : int
+            Vehicle time, us.
+        """
         for stream in self._streams.values():
             stream.next_due_us = now_us
 
 
 def pwm_from_rad(pos_rad: float) -> int:
-    """SERVO_OUTPUT_RAW value of a surface position: 1500 + 10 us/deg, within 1000..2000."""
+    """SERVO_OUTPUT_RAW value of a surface position: 1500 + 10 us/deg, within 1000..2000.
+
+    Parameters
+    ----------
+    pos_rad : float
+        Surface position, rad.
+
+    Returns
+    -------
+    int
+        Pulse width, us; 0 when the position is not finite.
+    """
     if not math.isfinite(pos_rad):
         return 0
     pwm = PWM_CENTER_US + round(PWM_US_PER_DEG * pos_rad * RAD_TO_DEG)
@@ -196,7 +267,18 @@ def pwm_from_rad(pos_rad: float) -> int:
 def quaternion_from_euler(
     phi: float, theta: float, psi: float
 ) -> tuple[float, float, float, float]:
-    """Quaternion (w, x, y, z) of a 3-2-1 (yaw, pitch, roll) rotation."""
+    """Quaternion (w, x, y, z) of a 3-2-1 (yaw, pitch, roll) rotation.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Roll, pitch and yaw Euler angles, rad.
+
+    Returns
+    -------
+    tuple of float
+        ``(w, x, y, z)``.
+    """
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
     cy, sy = math.cos(psi / 2), math.sin(psi / 2)
@@ -254,7 +336,23 @@ _SENSORS = (
 def build(
     msg_id: int, mav: mavlink2.MAVLink, snap: Snapshot, health: LinkHealth
 ) -> Iterable[mavlink2.MAVLink_message]:
-    """Messages of one stream for one snapshot (NAMED_VALUE_* give several)."""
+    """Messages of one stream for one snapshot (NAMED_VALUE_* give several).
+
+    Parameters
+    ----------
+    msg_id : int
+        MAVLink message id of the stream.
+    mav : MAVLink
+        The encoder.
+    snap : Snapshot
+        The vehicle state (values in the units their names carry).
+    health : LinkHealth
+        Link counters, load and gyro health (SYS_STATUS and the link NAMED_VALUE_INTs).
+
+    Yields
+    ------
+    MAVLink_message
+    """
     v = snap.values
     boot_ms = snap.boot_us // 1000
     if msg_id == M.MAVLINK_MSG_ID_ATTITUDE:
@@ -354,12 +452,35 @@ def build(
 
 
 def system_time(mav: mavlink2.MAVLink, boot_us: int) -> mavlink2.MAVLink_message:
-    """SYSTEM_TIME: Unix time now and the vehicle's boot time."""
+    """SYSTEM_TIME: Unix time now and the vehicle's boot time.
+
+    Parameters
+    ----------
+    mav : MAVLink
+        The encoder.
+    boot_us : int
+        Time since the vehicle's boot, us.
+
+    Returns
+    -------
+    MAVLink_message
+    """
     return mav.system_time_encode(int(time.time() * 1e6), (boot_us // 1000) % (2**32))
 
 
 def telem_row_from_array(msg: mavlink2.MAVLink_message) -> dict[str, float] | None:
-    """Decode a ``TELEM`` DEBUG_FLOAT_ARRAY into a row of named columns (None if not one)."""
+    """Decode a ``TELEM`` DEBUG_FLOAT_ARRAY into a row of named columns (None if not one).
+
+    Parameters
+    ----------
+    msg : MAVLink_message
+        A received message.
+
+    Returns
+    -------
+    dict of str to float or None
+        ``time_s`` and the :data:`TELEM_ARRAY_COLUMNS` values.
+    """
     if msg.get_type() != "DEBUG_FLOAT_ARRAY" or msg.array_id != TELEM_ARRAY_ID:
         return None
     name = msg.name.decode("ascii", "replace") if isinstance(msg.name, bytes) else msg.name

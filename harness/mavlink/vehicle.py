@@ -85,7 +85,18 @@ LoopFactory = Callable[[Card, int, bool], LoopLike]
 
 
 def live_card(card: Card) -> Card:
-    """The card as a piloted loop flies it: a long segment, every frame recorded."""
+    """The card as a piloted loop flies it: a long segment, every frame recorded.
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+
+    Returns
+    -------
+    Card
+        A copy with ``duration_s`` :data:`LIVE_SEGMENT_S` and no record rate (every frame).
+    """
     record = card.record.model_copy(update={"rate_hz": None})
     return card.model_copy(update={"duration_s": LIVE_SEGMENT_S, "record": record})
 
@@ -176,7 +187,18 @@ class _Overrides:
 
 
 def strip_timeline(card: Card) -> Card:
-    """The card without faults, gyro faults and disturbances (criteria left as they are)."""
+    """The card without faults, gyro faults and disturbances (criteria left as they are).
+
+    Parameters
+    ----------
+    card : Card
+        The card.
+
+    Returns
+    -------
+    Card
+        A copy.
+    """
     return card.model_copy(update={"faults": [], "gyro_faults": [], "disturbances": []})
 
 
@@ -300,6 +322,12 @@ class Vehicle:
     def finish_card(self, *, stopped: bool) -> str | None:
         """Evaluate the card being flown on what the loop recorded; queue the verdict.
 
+        Parameters
+        ----------
+        stopped : bool
+            The card was stopped before its end: the verdict is ``ABORTED (stopped ...)``
+            (unless the loop aborted by itself), criteria are not evaluated.
+
         Returns
         -------
         str or None
@@ -330,11 +358,30 @@ class Vehicle:
 
     # --- reading ------------------------------------------------------------------------
     def read(self, prop: P.Property) -> float:
-        """Value of one property."""
+        """Value of one property.
+
+        Parameters
+        ----------
+        prop : Property
+            Catalog property.
+
+        Returns
+        -------
+        float
+            Its value, in the unit its name carries.
+        """
         return float(self.loop.read(prop))
 
     def write(self, prop: P.Property, value: float) -> None:
-        """Set one property (takes effect at the next control frame)."""
+        """Set one property (takes effect at the next control frame).
+
+        Parameters
+        ----------
+        prop : Property
+            Catalog property.
+        value : float
+            New value, in the unit the property's name carries.
+        """
         self.loop.write(prop, float(value))
 
     def row(self) -> np.ndarray:
@@ -359,15 +406,38 @@ class Vehicle:
 
     # --- pilot --------------------------------------------------------------------------
     def set_sticks(self, lateral: float, longitudinal: float, pedals: float) -> None:
-        """Normalized stick and pedal positions (clipped to -1..1) for the next frames."""
+        """Normalized stick and pedal positions (clipped to -1..1) for the next frames.
+
+        Parameters
+        ----------
+        lateral, longitudinal, pedals : float
+            Positions, -1..1; a non-finite value is written as 0.
+        """
         for prop, value in ((P.lat_stick_norm, lateral), (P.lon_stick_norm, longitudinal),
                             (P.pedal_norm, pedals)):
             self.write(prop, min(1.0, max(-1.0, value)) if math.isfinite(value) else 0.0)
 
     # --- surface faults -----------------------------------------------------------------
     def surface_limits_rad(self, surface: str) -> tuple[float, float]:
-        """Position limits of a surface, from the loop's onboard model (the derivative
-        table's actuator data)."""
+        """Position limits of a surface, from the loop's onboard model.
+
+        The onboard model takes them from the derivative table's actuator data.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+
+        Returns
+        -------
+        tuple of (float, float)
+            ``(min_rad, max_rad)``.
+
+        Raises
+        ------
+        KeyError
+            When the model has no limits for the surface.
+        """
         model = getattr(self.loop, "model", None)
         lim = getattr(model, "limits", {}).get(surface)
         if lim is None:
@@ -375,7 +445,18 @@ class Vehicle:
         return float(lim.min_rad), float(lim.max_rad)
 
     def surface_mode(self, surface: str) -> int:
-        """Current ``SIM_FAIL_SRVn`` value of a surface, from the tree."""
+        """Current ``SIM_FAIL_SRVn`` value of a surface, from the tree.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+
+        Returns
+        -------
+        int
+            A :class:`SurfaceFault` value; a lock is LOCK or LOCK_TRIM as last set.
+        """
         sp = P.surface[surface]
         if self.read(sp.fault_lock) >= 0.5:
             mode = self._overrides.surface_mode.get(surface, SurfaceFault.LOCK)
@@ -392,18 +473,58 @@ class Vehicle:
         return SurfaceFault.NONE
 
     def lock_deg(self, surface: str) -> float:
-        """``SIM_LOCK_SRVn``: the lock angle parameter of a surface, deg."""
+        """``SIM_LOCK_SRVn``: the lock angle parameter of a surface, deg.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+
+        Returns
+        -------
+        float
+            The angle last set, else the tree's lock angle converted to deg.
+        """
         if surface in self._overrides.lock_deg:
             return self._overrides.lock_deg[surface]
         return math.degrees(self.read(P.surface[surface].fault_lock_angle_rad))
 
     def lock_target_rad(self, surface: str, mode: int, angle_deg: float) -> float:
-        """Absolute lock position of a lock mode and angle parameter."""
+        """Absolute lock position of a lock mode and angle parameter.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        mode : int
+            LOCK_TRIM measures from the surface's trim position, any other mode from zero.
+        angle_deg : float
+            Lock angle, deg.
+
+        Returns
+        -------
+        float
+            The position, rad.
+        """
         relative_to = "trim" if mode == SurfaceFault.LOCK_TRIM else "absolute"
         return lock_angle_rad(angle_deg, relative_to, self.read(P.surface[surface].trim_rad))
 
     def check_lock(self, surface: str, mode: int, angle_deg: float) -> str | None:
-        """Why a lock is impossible (outside the position limits), or None."""
+        """Why a lock is impossible (outside the position limits), or None.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        mode : int
+            :class:`SurfaceFault` value; modes other than the locks are always possible.
+        angle_deg : float
+            Lock angle, deg.
+
+        Returns
+        -------
+        str or None
+        """
         if mode not in SurfaceFault.LOCKS:
             return None
         target = self.lock_target_rad(surface, mode, angle_deg)
@@ -414,7 +535,16 @@ class Vehicle:
         return None
 
     def set_surface_mode(self, surface: str, mode: int) -> None:
-        """Apply a ``SIM_FAIL_SRVn`` mode to a surface (clears its other modes)."""
+        """Apply a ``SIM_FAIL_SRVn`` mode to a surface (clears its other modes).
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        mode : int
+            :class:`SurfaceFault` value; a lock uses the lock angle parameter last set
+            (0 deg by default). Its effectiveness is left as it is.
+        """
         old = self.surface_mode(surface)
         writes = surface_mode_clear_writes(surface)
         if mode in SurfaceFault.LOCKS:
@@ -435,7 +565,15 @@ class Vehicle:
             self.pending_events.append(f"fault {surface} {state}")
 
     def set_lock_deg(self, surface: str, angle_deg: float) -> None:
-        """Set the lock angle parameter; moves the surface now if it is locked."""
+        """Set the lock angle parameter; moves the surface now if it is locked.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        angle_deg : float
+            Lock angle, deg.
+        """
         self._overrides.lock_deg[surface] = angle_deg
         mode = self.surface_mode(surface)
         if mode in SurfaceFault.LOCKS:
@@ -444,11 +582,29 @@ class Vehicle:
                 self.write)
 
     def loss_of_effectiveness(self, surface: str) -> float:
-        """``SIM_LOE_SRVn``: fraction of the surface's effectiveness lost (0..1)."""
+        """``SIM_LOE_SRVn``: fraction of the surface's effectiveness lost (0..1).
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+
+        Returns
+        -------
+        float
+        """
         return 1.0 - self.read(P.surface[surface].fault_effectiveness)
 
     def set_loss_of_effectiveness(self, surface: str, loss: float) -> None:
-        """Set the lost fraction of a surface's effectiveness."""
+        """Set the lost fraction of a surface's effectiveness.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        loss : float
+            Fraction lost, 0..1.
+        """
         old = self.loss_of_effectiveness(surface)
         apply_writes(surface_fault_writes("loss", surface, effectiveness=1.0 - loss), self.write)
         self._note_loss(surface, old, loss)
@@ -459,7 +615,13 @@ class Vehicle:
             self.pending_events.append(f"fault {surface} effectiveness {state}")
 
     def clear_surface(self, surface: str) -> None:
-        """Remove every fault of a surface."""
+        """Remove every fault of a surface.
+
+        Parameters
+        ----------
+        surface : str
+            Surface name.
+        """
         old_mode, old_loss = self.surface_mode(surface), self.loss_of_effectiveness(surface)
         apply_writes(surface_clear_writes(surface), self.write)
         self._overrides.surface_mode[surface] = SurfaceFault.NONE
@@ -468,7 +630,18 @@ class Vehicle:
 
     # --- gyros --------------------------------------------------------------------------
     def gyro_mode(self, gyro: str) -> int:
-        """``SIM_GYR_FAIL_x`` of a gyro, from the tree."""
+        """``SIM_GYR_FAIL_x`` of a gyro, from the tree.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name (``p``, ``q`` or ``r``).
+
+        Returns
+        -------
+        int
+            A :class:`GyroFailure` value.
+        """
         if self.read(P.gyro_fail_off[gyro]) >= 0.5:
             return GyroFailure.OFF
         if self.read(P.gyro_fail_stuck[gyro]) >= 0.5:
@@ -476,7 +649,15 @@ class Vehicle:
         return GyroFailure.NONE
 
     def set_gyro_mode(self, gyro: str, mode: int) -> None:
-        """Apply a gyro failure mode (clears the other one)."""
+        """Apply a gyro failure mode (clears the other one).
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+        mode : int
+            :class:`GyroFailure` value; an unknown value clears both failures.
+        """
         old = self.gyro_mode(gyro)
         apply_writes(gyro_failure_writes(gyro, GyroFailure.NAMES.get(mode)), self.write)
         self._note_gyro_mode(gyro, old, mode)
@@ -487,23 +668,65 @@ class Vehicle:
             self.pending_events.append(f"fault gyro {gyro} {state}")
 
     def gyro_bias_radps(self, gyro: str) -> float:
-        """Bias of a rate gyro, rad/s."""
+        """Bias of a rate gyro, rad/s.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+
+        Returns
+        -------
+        float
+        """
         return self.read(P.gyro_bias_radps[gyro])
 
     def set_gyro_bias_radps(self, gyro: str, value: float) -> None:
-        """Set the bias of a rate gyro, rad/s."""
+        """Set the bias of a rate gyro, rad/s.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+        value : float
+            Bias, rad/s.
+        """
         self.write(P.gyro_bias_radps[gyro], value)
 
     def gyro_noise_radps(self, gyro: str) -> float:
-        """Noise standard deviation of a rate gyro, rad/s."""
+        """Noise standard deviation of a rate gyro, rad/s.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+
+        Returns
+        -------
+        float
+        """
         return self.read(P.gyro_noise_radps[gyro])
 
     def set_gyro_noise_radps(self, gyro: str, value: float) -> None:
-        """Set the noise standard deviation of a rate gyro, rad/s."""
+        """Set the noise standard deviation of a rate gyro, rad/s.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+        value : float
+            Standard deviation, rad/s.
+        """
         self.write(P.gyro_noise_radps[gyro], value)
 
     def clear_gyro(self, gyro: str) -> None:
-        """Remove a gyro's failure; bias and noise back to the card's sensor settings."""
+        """Remove a gyro's failure; bias and noise back to the card's sensor settings.
+
+        Parameters
+        ----------
+        gyro : str
+            Gyro name.
+        """
         old = self.gyro_mode(gyro)
         sensors = self.card.sensors
         apply_writes(gyro_clear_writes(
@@ -519,11 +742,29 @@ class Vehicle:
 
     # --- disturbances -------------------------------------------------------------------
     def disturbance_lbsft(self, axis: str) -> float:
-        """Disturbance moment about an axis, lbf*ft."""
+        """Disturbance moment about an axis, lbf*ft.
+
+        Parameters
+        ----------
+        axis : {"roll", "pitch", "yaw"}
+            The axis.
+
+        Returns
+        -------
+        float
+        """
         return self.read(P.disturbance_lbsft[axis])
 
     def set_disturbance_lbsft(self, axis: str, value: float) -> None:
-        """Set the disturbance moment about an axis, lbf*ft."""
+        """Set the disturbance moment about an axis, lbf*ft.
+
+        Parameters
+        ----------
+        axis : {"roll", "pitch", "yaw"}
+            The axis.
+        value : float
+            Moment, lbf*ft.
+        """
         self.write(P.disturbance_lbsft[axis], value)
 
     # --- controller ---------------------------------------------------------------------
@@ -536,6 +777,12 @@ class Vehicle:
         return getattr(controller, "config", None)
 
     def reconfigure(self, config: Any) -> None:
-        """Give the controller a new configuration (in force from the next frame)."""
+        """Give the controller a new configuration (in force from the next frame).
+
+        Parameters
+        ----------
+        config : ControllerConfig
+            The new configuration.
+        """
         self.loop.controller.reconfigure(config)  # type: ignore[attr-defined]
         self._config_view = config
