@@ -1,7 +1,8 @@
 """Composable input shapes for test cards.
 
-Every shape is a plain frozen dataclass with a vectorized ``sample(t_s)`` that returns the
-shape's value at each time in ``t_s`` (seconds since the start of the run). A signal is the sum
+Every shape is a plain frozen dataclass with a vectorized ``sample(t_s)``: ``t_s`` is a
+float or an array of times, s from the start of the run, and the result is a float64 array
+of the shape of ``t_s`` with the shape's value at each time. A signal is the sum
 of a list of shapes (:func:`sample_signal`). Values carry the unit of the signal they build:
 normalized stick (-1..1), deg/s for rate commands, lbf*ft for disturbance moments.
 
@@ -80,18 +81,7 @@ class Step:
     rise_s: NonNegative = 0.0
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         return self.amplitude * _edge(_as_times(t_s), self.start_s, self.rise_s)
 
 
@@ -106,18 +96,7 @@ class Ramp:
     amplitude: float
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         return self.amplitude * _edge(_as_times(t_s), self.start_s, self.duration_s)
 
 
@@ -137,18 +116,7 @@ class Pulse:
         _check_rise(self.rise_s, self.duration_s, "duration_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         t = _as_times(t_s)
         return _pulse_train(t, self.start_s, [self.duration_s], [1.0], self.amplitude, self.rise_s)
 
@@ -168,18 +136,7 @@ class Doublet:
         _check_rise(self.rise_s, self.half_period_s, "half_period_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         h = self.half_period_s
         return _pulse_train(
             _as_times(t_s), self.start_s, [h, h], [1.0, -1.0], self.amplitude, self.rise_s
@@ -201,18 +158,7 @@ class Multistep3211:
         _check_rise(self.rise_s, self.unit_s, "unit_s")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         u = self.unit_s
         return _pulse_train(
             _as_times(t_s),
@@ -241,18 +187,7 @@ class Sine:
             raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         t = _as_times(t_s)
         phase_rad = 2.0 * np.pi * self.frequency_hz * (t - self.start_s) + np.deg2rad(
             self.phase_deg
@@ -300,18 +235,7 @@ class Sweep:
         return 2.0 * np.pi * cycles
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         t = _as_times(t_s)
         inside = _window(t, self.start_s, self.start_s + self.duration_s)
         return self.amplitude * np.sin(self.phase_rad(t)) * inside
@@ -336,18 +260,7 @@ class Table:
             raise ValueError("times_s must be strictly increasing")
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         return np.interp(_as_times(t_s), self.times_s, self.values)
 
 
@@ -377,18 +290,7 @@ class BandLimitedNoise:
         return freqs_hz, phases_rad
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Value of the shape at each time of ``t_s``.
-
-        Parameters
-        ----------
-        t_s : numpy.ndarray or float
-            Times, s from the start of the run.
-
-        Returns
-        -------
-        numpy.ndarray
-            Values (float64, shape of ``t_s``), in the unit of the signal the shape drives.
-        """
+        """Values at the times ``t_s`` (see the module docstring)."""
         t = _as_times(t_s)
         freqs_hz, phases_rad = self._spectrum()
         total = np.zeros_like(t)
