@@ -20,8 +20,16 @@ quick:                         # --quick: every case once, its first task, one s
 severity_seeds: 5              # seeds per severity level in the full run [P]
 conditions:
   FC1: {alt_ft: 25000, mach: 0.9, note: "the paper's condition [S]"}
-  FC2: {alt_ft: 35000, mach: 0.6, note: "low dynamic pressure, alpha near its limit"}
-  FC3: {alt_ft: 15000, mach: 0.95, note: "high dynamic pressure"}
+# FC2 and FC3 are the design's low- and high-dynamic-pressure conditions moved inside the
+# declared envelope (aircraft/nf15b/derivatives.yaml: 15,000-35,000 ft, Mach 0.6-0.95) [H].
+# The design put them on its corners (35,000 ft Mach 0.6; 15,000 ft Mach 0.95), where every
+# shipped law's no-fault twin left the envelope within seconds of hands-off flight or lost
+# the 2,300 ft of a T1 run below the floor, so no law could pass a case there. Here the
+# same twins (T1 and T2, first seed) stay inside with every shipped law: FC2 trims at 7.7
+# deg alpha (the limit is 12) at 162 lbf/ft^2; FC3 at 1.3 times FC1's dynamic pressure,
+# its T1 twins reaching at most Mach 0.925 and at least 17,900 ft.
+  FC2: {alt_ft: 33000, mach: 0.65, note: "low dynamic pressure, alpha near its limit"}
+  FC3: {alt_ft: 20000, mach: 0.92, note: "high dynamic pressure"}
 # Windows, from the onset t_f: W_tr [t_f, t_f + 2] (hands off, task T0), W_rec
 # [t_f + 2, t_f + 10], W_ss [t_f + 10, end]. Task inputs start at t_f + 2 (after T0).
 windows:
