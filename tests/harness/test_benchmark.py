@@ -20,7 +20,7 @@ from harness.analysis.benchmark_scores import (
 )
 from harness.analysis.stats import wilson_interval
 from harness.batch.benchmark import _results as benchmark_results
-from harness.batch.benchmark import list_lines
+from harness.batch.benchmark import caseset, list_lines
 from harness.batch.benchmark.aggregate import aggregate
 from harness.batch.benchmark.caseset import (
     CASES_DIR,
@@ -129,6 +129,20 @@ def test_the_hash_changes_with_any_card_and_unknown_names_are_refused(tmp_path: 
     path.write_text(path.read_text().replace("conditions: [FC1]", "conditions: [FC9]"))
     with pytest.raises(UserError, match="FC9"):
         load_case_set(folder=folder)
+
+
+def test_the_shipped_version_is_its_published_freeze_and_a_changed_one_is_refused(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert load_case_set().frozen
+    assert "case set v1 (frozen) " in list_lines(load_case_set(), quick=True)[0]
+    folder = tmp_path / "v1"
+    shutil.copytree(CASES_DIR / "v1", folder)
+    path = folder / "S1.yaml"
+    path.write_text(path.read_text().replace("bias_dps: 2", "bias_dps: 3"))
+    assert not load_case_set(folder=folder).frozen  # another folder: read, marked not frozen
+    monkeypatch.setattr(caseset, "CASES_DIR", tmp_path)  # the shipped v1, edited
+    with pytest.raises(UserError, match=r"differ from its published freeze .*\(cases/v2\)"):
+        load_case_set()
 
 
 def test_list_names_every_case_and_what_is_not_flown() -> None:

@@ -122,7 +122,9 @@ def list_lines(cases: CaseSet, quick: bool = False) -> list[str]:
     """
     m = cases.manifest
     plans = list(plan_runs(cases, quick=quick))
-    lines = [f"case set v{m.version} {cases.sha256} seed {m.seed}: {len(cases.cases)} cases, "
+    frozen = "frozen" if cases.frozen else "not frozen"
+    lines = [f"case set v{m.version} ({frozen}) {cases.sha256} seed {m.seed}: "
+             f"{len(cases.cases)} cases, "
              f"{len(plans)} runs per law ({'quick' if quick else 'full'}), {m.duration_s:g} s "
              f"each, onset {m.onset_s:g} +- {m.onset_jitter_s:g} s"]
     lines.append("conditions:")
@@ -264,7 +266,8 @@ def _results(cases: CaseSet, laws: Sequence[Law], records: list[dict[str, Any]],
     return {
         "format": FORMAT_NAME, "format_version": 1,
         "case_set": {"version": m.version, "sha256": cases.sha256, "seed": m.seed,
-                     "pass_rate": m.pass_rate, "seeds": m.quick.seeds if quick else m.seeds},
+                     "pass_rate": m.pass_rate, "seeds": m.quick.seeds if quick else m.seeds,
+                     "frozen": cases.frozen},
         "harness": {"version": __version__, "commit": git_commit(),
                     "source_sha256": source_sha256()},
         "quick": quick, "track": track, "created_utc": now_utc(), "executor": executor,

@@ -38,6 +38,12 @@ from harness.yamlfile import YamlError, read_yaml
 CASES_DIR = Path(__file__).with_name("cases")
 #: The version flown by default.
 DEFAULT_VERSION = 1
+#: The published freezes: version -> the hash (:func:`case_set_hash`) of its folder when it
+#: was frozen. A frozen version's cases never change, so its results stay comparable; a
+#: change to them is a new version's folder (docs/benchmark.md, "The case set").
+FROZEN: dict[int, str] = {
+    1: "2989e365d11548d497c4819fb9d16edd2c20320d2fb4f950aee9040f0aa81bfc",  # 2026-12-24
+}
 #: A task's shapes are dropped when they start later than this before the end of the run, s.
 LAST_SHAPE_MARGIN_S = 6.0
 #: The band of the tracking criteria: max(1 deg/s [S: the paper's bound], 15 % of the task's
@@ -160,6 +166,11 @@ class CaseSet:
         """The case set's version."""
         return self.manifest.version
 
+    @property
+    def frozen(self) -> bool:
+        """Whether these are the contents of a published freeze (:data:`FROZEN`)."""
+        return FROZEN.get(self.version) == self.sha256
+
     def case(self, case_id: str) -> CaseCard:
         """The case named ``case_id``."""
         return next(c for c in self.cases if c.id == case_id)
@@ -213,8 +224,10 @@ def load_case_set(version: int = DEFAULT_VERSION, folder: Path | None = None) ->
     ------
     UserError
         A file that does not parse or validate (a task's pilot as the card schema reads it),
-        or a case naming an unknown condition, task or criterion.
+        a case naming an unknown condition, task or criterion, or a shipped version whose
+        files differ from its published freeze.
     """
+    shipped = folder is None
     folder = folder or CASES_DIR / f"v{version}"
     manifest = _read(folder / "manifest.yaml", Manifest)
     for name, task in manifest.tasks.items():
@@ -234,7 +247,13 @@ def load_case_set(version: int = DEFAULT_VERSION, folder: Path | None = None) ->
                    + [k for k in (case.criteria or []) if k not in manifest.criteria])
         if unknown:
             raise UserError(f"{folder / (case.id + '.yaml')}: unknown names {unknown}")
-    return CaseSet(folder, manifest, cases, case_set_hash(folder))
+    cases_set = CaseSet(folder, manifest, cases, case_set_hash(folder))
+    if shipped and version in FROZEN and not cases_set.frozen:
+        raise UserError(f"{folder}: the files of case set v{version} differ from its published "
+                        f"freeze (hash {cases_set.sha256[:12]}, frozen {FROZEN[version][:12]}); "
+                        f"a change to a frozen version's cases is a new version "
+                        f"(cases/v{max(FROZEN) + 1})")
+    return cases_set
 
 
 def flown_tasks(cases: CaseSet, case: CaseCard, quick: bool) -> list[str]:
