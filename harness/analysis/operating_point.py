@@ -60,6 +60,15 @@ class OperatingPoint:
     rates_dps: tuple[float, float, float]
 
 
+def _active(faults: Sequence[Any], at_s: float) -> list[Any]:
+    return [f for f in faults if f.start_s <= at_s and (f.end_s is None or at_s < f.end_s)]
+
+
+def _from_start(faults: Sequence[Any]) -> list[dict[str, Any]]:
+    return [{**f.model_dump(mode="json", by_alias=True), "start_s": 0.0, "end_s": None}
+            for f in faults]
+
+
 def active_surface_faults(card: Card, at_s: float) -> list[Any]:
     """The card's surface faults active at ``at_s``.
 
@@ -75,13 +84,14 @@ def active_surface_faults(card: Card, at_s: float) -> list[Any]:
     list
         The fault entries (schema objects).
     """
-    return [f for f in card.faults
-            if f.start_s <= at_s and (f.end_s is None or at_s < f.end_s)]
+    return _active(card.faults, at_s)
 
 
 def trim_card(card: Card, at_s: float | None, settle_s: float = SETTLE_S) -> Card:
-    """The card reduced to its operating point: no pilot input, no disturbance, no gyro
-    fault, no noise, no criteria; the surface faults active at ``at_s`` from the start.
+    """The card reduced to its operating point: no pilot input (neither stick nor the
+    compensatory pilot), no disturbance, no gyro fault, no noise, no criteria; the surface
+    faults and the plant's damage (mass and aerodynamic changes) active at ``at_s`` from the
+    start, so the trim is that of the aircraft as it is at ``at_s``.
 
     Parameters
     ----------
@@ -98,12 +108,12 @@ def trim_card(card: Card, at_s: float | None, settle_s: float = SETTLE_S) -> Car
     """
 
     faults = [] if at_s is None else active_surface_faults(card, at_s)
+    damage = [] if at_s is None else _active(card.plant_faults, at_s)
     data = card.model_dump(mode="json", by_alias=True)
     data.update(
-        duration_s=settle_s, stick=None, rate_commands=None, gyro_faults=[], disturbances=[],
-        criteria=[], dispersions=[],
-        faults=[{**f.model_dump(mode="json", by_alias=True), "start_s": 0.0, "end_s": None}
-                for f in faults],
+        duration_s=settle_s, stick=None, rate_commands=None, pilot=None, gyro_faults=[],
+        disturbances=[], criteria=[], dispersions=[],
+        faults=_from_start(faults), plant_faults=_from_start(damage),
     )  # fmt: skip
     data["sensors"] = {}
     return Card.model_validate(data)

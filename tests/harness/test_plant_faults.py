@@ -6,6 +6,7 @@ import pytest
 
 from aircraft.table import load_table
 from harness import properties as props
+from harness.analysis import operating_point
 from harness.batch.benchmark.caseset import compose_card, load_case_set
 from harness.cards import CardError
 from harness.core.cards import parse_card
@@ -154,6 +155,32 @@ def test_benchmark_d5_moves_cg_and_roll_inertia_from_its_onset_on_real_jsbsim() 
     assert loop.read(props.ixx_slugft2) == pytest.approx(ixx, rel=1e-9)
     # the case card's claim: about a quarter of the roll inertia goes with the panel
     assert loop.read(props.ixx_slugft2) / table.ixx_slugft2 == pytest.approx(0.77, abs=0.01)
+
+
+def test_the_margins_operating_point_is_the_damaged_aircraft_after_the_onset() -> None:
+    # K8 freezes the law at instants of W_ss, after a damage's onset: the operating point it
+    # trims and settles at is the aircraft as it is then (the full benchmark's first seeds of
+    # C2 and D1-D5 were once refused there: a damage starting after the settling's end)
+    cases = load_case_set()
+    plan = compose_card(cases, cases.case("D5"), "FC1", "T1", 0)
+    card = parse_card(plan.card)
+    onset_s = plan.draw.onset_s
+    table = load_table()
+    masses = next(f for f in card.plant_faults if f.kind == "mass").point_masses
+    lost_lbs = sum(pm.weight_lbs for pm in masses)
+    cg_y_in = sum(pm.weight_lbs * pm.y_in for pm in masses) / (table.weight_lbs + lost_lbs)
+    assert lost_lbs < 0 and cg_y_in > 0  # left-wing masses lost: the CG moves right
+    damaged = operating_point.trim_card(card, onset_s + 20.0)
+    assert [f.kind for f in damaged.plant_faults] == [f.kind for f in card.plant_faults]
+    assert all(f.start_s == 0.0 and f.end_s is None for f in damaged.plant_faults)
+    assert damaged.pilot is None and damaged.criteria == []
+    assert operating_point.trim_card(card, onset_s - 1.0).plant_faults == []
+    point = operating_point.operating_point(card, at_s=onset_s + 20.0)
+    assert point.loop.read(props.weight_lbs) == pytest.approx(table.weight_lbs + lost_lbs)
+    assert point.loop.read(props.cg_y_in) == pytest.approx(cg_y_in, rel=1e-9)
+    intact = operating_point.operating_point(card, at_s=onset_s - 1.0)
+    assert intact.loop.read(props.weight_lbs) == pytest.approx(table.weight_lbs)
+    assert intact.loop.read(props.cg_y_in) == 0.0
 
 
 def test_mavlink_refuses_plant_faults_and_its_serve_strips_them() -> None:
