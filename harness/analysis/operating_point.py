@@ -88,10 +88,11 @@ def active_surface_faults(card: Card, at_s: float) -> list[Any]:
 
 
 def trim_card(card: Card, at_s: float | None, settle_s: float = SETTLE_S) -> Card:
-    """The card reduced to its operating point: no pilot input (neither stick nor the
-    compensatory pilot), no disturbance, no gyro fault, no noise, no criteria; the surface
-    faults and the plant's damage (mass and aerodynamic changes) active at ``at_s`` from the
-    start, so the trim is that of the aircraft as it is at ``at_s``.
+    """The card reduced to its operating point: no stick input, no disturbance, no gyro
+    fault, no noise, no criteria; the surface faults and the plant's damage (mass and
+    aerodynamic changes) active at ``at_s`` from the start, so the trim is that of the
+    aircraft as it is at ``at_s``. A compensatory pilot (``pilot``) stays: it holds the
+    attitude it finds, its attitude shapes starting after the settling.
 
     Parameters
     ----------
@@ -111,8 +112,8 @@ def trim_card(card: Card, at_s: float | None, settle_s: float = SETTLE_S) -> Car
     damage = [] if at_s is None else _active(card.plant_faults, at_s)
     data = card.model_dump(mode="json", by_alias=True)
     data.update(
-        duration_s=settle_s, stick=None, rate_commands=None, pilot=None, gyro_faults=[],
-        disturbances=[], criteria=[], dispersions=[],
+        duration_s=settle_s, stick=None, rate_commands=None, gyro_faults=[], disturbances=[],
+        criteria=[], dispersions=[],
         faults=_from_start(faults), plant_faults=_from_start(damage),
     )  # fmt: skip
     data["sensors"] = {}

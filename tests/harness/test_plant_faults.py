@@ -173,7 +173,7 @@ def test_the_margins_operating_point_is_the_damaged_aircraft_after_the_onset() -
     damaged = operating_point.trim_card(card, onset_s + 20.0)
     assert [f.kind for f in damaged.plant_faults] == [f.kind for f in card.plant_faults]
     assert all(f.start_s == 0.0 and f.end_s is None for f in damaged.plant_faults)
-    assert damaged.pilot is None and damaged.criteria == []
+    assert damaged.criteria == [] and damaged.duration_s == operating_point.SETTLE_S
     assert operating_point.trim_card(card, onset_s - 1.0).plant_faults == []
     point = operating_point.operating_point(card, at_s=onset_s + 20.0)
     assert point.loop.read(props.weight_lbs) == pytest.approx(table.weight_lbs + lost_lbs)
