@@ -201,28 +201,41 @@ def _frames(cache_dir: Path, configs: list[dict] = _CONFIGS) -> dict:
     return {**json.loads(proc.stdout), "stderr": proc.stderr}
 
 
-def test_a_fresh_process_with_a_warm_cache_compiles_nothing(tmp_path: Path) -> None:
-    cold = _frames(tmp_path / "cache")
-    assert cold["compiled"] > 0 and cold["hits"] == 0
-    warm = _frames(tmp_path / "cache")
+def _frames_here(plant_factory, flight, configs: list[dict] = _CONFIGS) -> list[list[float]]:
+    """The frames of :data:`_FRAMES`, flown in this process (with its cache)."""
+    rows = []
+    for config in configs:
+        controller = Controller(flight.make_model(), ControllerConfig(**config))
+        plant = plant_factory()
+        for _ in range(20):
+            out = controller.step(plant.measurements(), flight.roll_doublets(plant.time_s))
+            plant.command(out.surface_cmd_rad)
+            plant.advance(0.01)
+            rows.append(list(out.surface_cmd_rad))
+    return rows
+
+
+def test_a_fresh_process_with_a_warm_cache_compiles_nothing(plant_factory, flight) -> None:
+    """This process's cache (the per-user one) holds every frame once they were flown here
+    (loaded, or compiled into it); a fresh process with that cache compiles nothing. That an
+    empty cache folder is compiled into is checked above (a second checkout) and by
+    ``tests/harness/test_executors.py``."""
+    assert kernels.cache_writable(), f"{kernels.cache_folder()}: this process caches nothing"
+    here = _frames_here(plant_factory, flight)
+    warm = _frames(kernels.cache_folder().parent)
     assert warm["compiled"] == 0  # numba compiled nothing: everything came from the cache
     assert warm["hits"] == 1  # the frame, once: one signature for every mode
-    assert warm["rows"] == cold["rows"]
+    assert warm["rows"] == here
 
 
 def test_a_controller_flies_the_same_frames_with_a_cache_folder_that_cannot_be_written(
-        tmp_path: Path, model, plant_factory, flight) -> None:
+        tmp_path: Path, plant_factory, flight) -> None:
+    """Compiled in memory (nothing loaded from a cache), every mode flies the frames that
+    this process flies with its cache."""
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
-    uncached = _frames(blocker / "cache", [{"mode": "di+sorbfn"}])
+    uncached = _frames(blocker / "cache")
     (line,) = uncached["stderr"].strip().splitlines()  # one warning line, nothing else
     assert "warning" in line and "NF15B_HARNESS_CACHE_DIR" in line
     assert uncached["compiled"] > 0 and uncached["hits"] == 0  # compiled in memory
-    controller, plant = Controller(model, ControllerConfig(mode="di+sorbfn")), plant_factory()
-    rows = []
-    for _ in range(20):  # the same frames in this process, with its cache
-        out = controller.step(plant.measurements(), flight.roll_doublets(plant.time_s))
-        plant.command(out.surface_cmd_rad)
-        plant.advance(0.01)
-        rows.append(list(out.surface_cmd_rad))
-    assert uncached["rows"] == rows
+    assert uncached["rows"] == _frames_here(plant_factory, flight)

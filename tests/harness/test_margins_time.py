@@ -75,12 +75,16 @@ def test_disk_margins_of_decoupled_loops_are_the_worst_loop_and_below_classical(
             disk.gain_margin_db)
 
 
-def _full_grid(loop: ct.StateSpace, omega: np.ndarray) -> tuple[float, float, float, float]:
-    """python-control's disk margins at every frequency, the smallest: what the screening in
-    harness.analysis.disk_margins must reproduce."""
+#: A disk margin: alpha, gain margin (dB), phase margin (deg), its frequency (rad/s).
+Margin = tuple[float, float, float, float]
+
+
+def _full_grid(loop: ct.StateSpace, omega: np.ndarray) -> tuple[Margin, np.ndarray]:
+    """python-control's disk margins at every frequency, the smallest (what the screening in
+    harness.analysis.disk_margins must reproduce), and the disk margin at each frequency."""
     alpha, gain_db, phase_deg = ct.disk_margins(loop, omega, skew=0.0, returnall=True)
     i = int(np.argmin(alpha))
-    return float(alpha[i]), float(gain_db[i]), float(phase_deg[i]), float(omega[i])
+    return (float(alpha[i]), float(gain_db[i]), float(phase_deg[i]), float(omega[i])), alpha
 
 
 @pytest.mark.parametrize("channels", [1, 3, 6])
@@ -96,9 +100,9 @@ def test_screened_disk_margins_are_those_over_every_frequency(channels: int) -> 
         loop = ct.ss(a, rng.normal(size=(8, channels)) * rng.uniform(0.2, 3.0),
                      rng.normal(size=(channels, 8)), rng.normal(size=(channels, channels)), 0.01)
         disk = disk_margins.disk_margins(loop, "x", omega)
+        smallest, alpha = _full_grid(loop, omega)
         assert (disk.alpha, disk.gain_margin_db, disk.phase_margin_deg,
-                disk.frequency_radps) == _full_grid(loop, omega)
-        alpha = ct.disk_margins(loop, omega, skew=0.0, returnall=True)[0]
+                disk.frequency_radps) == smallest
         bound = disk_margins.screening_bound(loop, omega)
         assert np.all(1.0 / alpha <= bound * (1.0 + disk_margins.SCREEN_SLACK))
 
@@ -115,7 +119,7 @@ def test_screened_disk_margins_of_a_law_and_the_plant_are_those_over_every_frequ
         loop = loops.multi_loop(law.sys, plant, side)
         disk = disk_margins.disk_margins(loop, side, omega)
         assert (disk.alpha, disk.gain_margin_db, disk.phase_margin_deg,
-                disk.frequency_radps) == _full_grid(loop, omega)
+                disk.frequency_radps) == _full_grid(loop, omega)[0]
 
 
 def test_disk_margin_limit_is_the_disk_that_holds_both() -> None:
