@@ -1,8 +1,10 @@
-"""Checks over the whole test session: no test leaves anything in the checkout."""
+"""Checks over the whole test session: no test leaves anything in the checkout (checked by
+the process that sees the whole session, with or without pytest-xdist's workers)."""
 
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -23,9 +25,33 @@ def _checkout_entries() -> set[str]:
     return entries
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _nothing_left_in_the_checkout():
-    before = _checkout_entries()
-    yield
+#: Where the checkout's entries are kept between the session's start and its end.
+_BEFORE = pytest.StashKey[set[str]]()
+
+
+def _runs_the_session(config: pytest.Config) -> bool:
+    """Whether this process sees the whole session: a plain run, or the controller of a
+    pytest-xdist run (its workers each run a part, at the same time as each other)."""
+    return not hasattr(config, "workerinput")
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    if _runs_the_session(session.config):
+        session.config.stash[_BEFORE] = _checkout_entries()
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    before = session.config.stash.get(_BEFORE, None)
+    if before is None:
+        return
     left = sorted(_checkout_entries() - before)
-    assert not left, f"tests left these in the checkout: {left[:20]}"
+    if left:
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        message = f"tests left these in the checkout: {left[:20]}"
+        if reporter is not None:
+            reporter.write("\n")
+            reporter.write_sep("=", message, red=True)
+        else:
+            print(message, file=sys.stderr)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED

@@ -20,7 +20,8 @@ import pytest
 from harness.batch.benchmark import run_benchmark
 from harness.batch.benchmark.caseset import CASES_DIR, load_case_set
 
-pytestmark = pytest.mark.slow
+# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("test_benchmark_flight")]
 
 LAWS = '''
 import math

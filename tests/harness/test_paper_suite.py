@@ -24,6 +24,9 @@ from harness.batch.suite import resolve_suite, shipped_suites
 from harness.cli import main
 from harness.report.doctables import group_figures, key_figures
 
+# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+pytestmark = pytest.mark.xdist_group("test_paper_suite")
+
 
 def single_runs_file(folder: Path) -> Path:
     """The paper suite without its seeded entries, as a suite file in ``folder``."""
