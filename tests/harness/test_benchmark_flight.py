@@ -20,7 +20,7 @@ import pytest
 from harness.batch.benchmark import run_benchmark
 from harness.batch.benchmark.caseset import CASES_DIR, load_case_set
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("test_benchmark_flight")]
 
 LAWS = '''

@@ -20,9 +20,6 @@ from harness.core.loop import ClosedLoop
 from harness.core.record import read_telemetry
 from harness.errors import UserError
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
-pytestmark = pytest.mark.xdist_group("test_informed_track")
-
 #: A law that uses what it is told: INDI whose ``known_faults`` internal counts the active
 #: faults it was told of, and which keeps every notice with the time of its last step.
 LAW = '''

@@ -22,7 +22,7 @@ from harness.cli import main
 from harness.core.sim import trimmed
 from harness.properties import CONTROLLED_SURFACES, SURFACES
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = pytest.mark.xdist_group("test_linear")
 
 

@@ -26,7 +26,7 @@ from harness.core.cards import apply_overrides, load_card, parse_card
 from harness.core.loop import ClosedLoop
 from harness.core.onboard import onboard_model
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = pytest.mark.xdist_group("test_margins")
 
 QBAR_PSF = 445.0

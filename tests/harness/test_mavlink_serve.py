@@ -23,7 +23,7 @@ from harness.mavlink.ground import INT32, REAL32, GroundStation
 from harness.mavlink.params import decode_value
 from harness.mavlink.telemetry import join_telem_rows
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning"),
               pytest.mark.xdist_group("test_mavlink_serve")]
 

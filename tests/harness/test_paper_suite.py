@@ -24,7 +24,7 @@ from harness.batch.suite import resolve_suite, shipped_suites
 from harness.cli import main
 from harness.report.doctables import group_figures, key_figures
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = pytest.mark.xdist_group("test_paper_suite")
 
 

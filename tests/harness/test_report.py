@@ -45,7 +45,7 @@ from harness.report.suite import render_suite_report, write_suite_report
 from harness.report.summary import SummaryError
 from harness.verdict.metrics import paper_claim, run_row_values
 
-# pytest-xdist (--dist loadgroup): this module's tests on one worker, its module fixture made once
+# pytest-xdist's --dist loadgroup: this module's tests on one worker, its module fixture made once
 pytestmark = pytest.mark.xdist_group("test_report")
 
 RESULTS = Path(__file__).resolve().parent / "data" / "report" / "results"
