@@ -193,7 +193,10 @@ def test_interrupted_campaign_resumes_without_redoing_finished_runs(tmp_path: Pa
     args = [sys.executable, "-m", "harness", "campaign", str(CARD), "--runs", "30",
             "--seed", "4", "--out", str(out), "--set", "duration_s=2.5", "--workers", "2",
             "--no-progress"]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT at its default in the child: a job a non-interactive shell starts in the
+    # background inherits SIGINT ignored (POSIX), and Python then never raises Ctrl-C
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(read_index(out)) < 2:
         time.sleep(0.02)

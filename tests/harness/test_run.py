@@ -153,6 +153,9 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
         [sys.executable, "-m", "harness", "run", str(card_path), "--out", str(out),
          "--no-plots"],
         env={**os.environ, "PYTHONUNBUFFERED": "1"}, stdout=subprocess.PIPE, text=True,
+        # SIGINT at its default in the child: a job a non-interactive shell starts in the
+        # background inherits SIGINT ignored (POSIX), and Python then never raises Ctrl-C
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     # wait for an event, "a tenth of the card is flown", not for a clock
     assert proc.stdout is not None
