@@ -38,9 +38,8 @@ import math
 import numpy as np
 
 from adaptive import kernels
+from adaptive.config import ACTIVE_SET
 
-#: The compiled solver (:func:`adaptive.kernels.box_qp`), the default.
-ACTIVE_SET = "active-set"
 _QP_OK_FLAGS = (1, 2)  # daqp: optimal, soft-optimal
 _AT_BOUND_TOL_RAD = 1e-7
 

@@ -98,7 +98,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from adaptive.controller import MODES
+from adaptive.config import MODES
 from harness.batch.baseline import Tolerance
 from harness.cards.loader import shipped_card
 from harness.cards.schema import law_label

@@ -62,10 +62,14 @@ def test_help_imports_no_subcommand_module() -> None:
 
 
 def test_a_subcommand_imports_only_its_own_module() -> None:
+    # `schema` builds the whole card schema, as every command that reads a card does: that
+    # loads neither JSBSim nor the compiled law (numba), so a card refused before flying
+    # costs its process no more than the schema
     code, modules = _modules_after("schema")
     others = {spec.module for name, spec in COMMANDS.items() if name != "schema"}
+    heavy = others | {"jsbsim", "numba"}
     assert code == 0 and "harness.cards.check_schema" in modules
-    assert not modules & (others | {"jsbsim"}), sorted(modules & (others | {"jsbsim"}))
+    assert not modules & heavy, sorted(modules & heavy)
 
 
 def test_no_library_module_imports_the_command_line() -> None:

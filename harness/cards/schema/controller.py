@@ -11,7 +11,7 @@ from pydantic import (
     model_validator,
 )
 
-from adaptive.controller import MODES, ControllerConfig
+from adaptive.config import MODES, ControllerConfig
 from harness.cards.errors import FieldProblem
 from harness.cards.schema.common import DEFAULT_LAW, DerivativeScales, _Strict
 
