@@ -186,14 +186,15 @@ def watch_parent(parent_pid: int, poll_s: float = PARENT_POLL_S) -> threading.Th
     return thread
 
 
-def _warm_worker(parent_pid: int | None = None) -> None:
-    """Watch the parent (:func:`watch_parent`) and import what a run needs when a local
-    worker starts, not in its first run."""
+def _warm_worker(parent_pid: int | None = None, flights: bool = True) -> None:
+    """Watch the parent (:func:`watch_parent`) and, for a pool that flies runs, import what a
+    run needs when a local worker starts, not in its first run."""
     if parent_pid is not None:
         watch_parent(parent_pid)
-    # start-up time: a worker loads the flight layer (JSBSim, the laws) before its first run; the
-    # parent never needs it
-    import harness.flight.run  # noqa: F401, PLC0415
+    if flights:
+        # start-up time: a worker loads the flight layer (JSBSim, the laws) before its first
+        # run; the parent never needs it
+        import harness.flight.run  # noqa: F401, PLC0415
 
 
 #: What :func:`compile_law` flies: each of the paper law's modes and INDI, each compiling
@@ -355,11 +356,16 @@ class Pool:
         Address of a Dask scheduler, e.g. ``tcp://127.0.0.1:8786``.
     connect_timeout_s : float
         How long to try reaching the scheduler before giving up.
+    flights : bool
+        Whether the calls fly runs (:func:`execute_run`): each local worker then loads the
+        flight layer when it starts (about a second of imports), before its first call.
+        False for a pool of other work, whose workers start without it.
     """
 
     workers: int | None = None
     scheduler: str | None = None
     connect_timeout_s: float = 10.0
+    flights: bool = True
     _executor: cf.Executor | None = field(default=None, init=False, repr=False)
     _client: Any = field(default=None, init=False, repr=False)
     slots: int = field(default=1, init=False)
@@ -423,7 +429,7 @@ class Pool:
         # loky hands out the same warm pool while it works and a fresh one once it broke
         return loky.get_reusable_executor(
             max_workers=self.slots, timeout=IDLE_TIMEOUT_S, initializer=_warm_worker,
-            initargs=(os.getpid(),),
+            initargs=(os.getpid(), self.flights),
         )
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:

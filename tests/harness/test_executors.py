@@ -1,7 +1,9 @@
 """Executors: one code path over concurrent.futures, local process pool and Dask.
 
 The mechanics tests call standard-library functions (picklable by reference in a spawned
-worker: ``math.factorial``, ``eval``); the run tests fly real cards.
+worker: ``math.factorial``, ``eval``) on pools that fly nothing (``flights=False``: a worker
+that starts, or restarts after a crash, does not load the flight layer); the run tests fly
+real cards.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ NOMINAL = shipped_cards()["nominal"]
 
 def test_map_unordered_returns_every_value_and_reports_exceptions() -> None:
     items = [3, 4, -1, 5, 6, 0]
-    with Pool(workers=2) as pool:
+    with Pool(workers=2, flights=False) as pool:
         done = {c.index: c for c in map_unordered(pool, math.factorial, items)}
     assert sorted(done) == list(range(len(items)))
     for index, item in enumerate(items):
@@ -49,7 +51,7 @@ def test_a_worker_that_dies_is_reported_and_the_others_complete() -> None:
     # eval is a picklable builtin; one item kills its worker process outright.
     die = "__import__('os')._exit(3)"
     items = ["6 * 7", "2 ** 10", die, "1 + 1", "sum(range(10))", die, "3 * 3"]
-    with Pool(workers=2) as pool:
+    with Pool(workers=2, flights=False) as pool:
         done = {c.index: c for c in map_unordered(pool, eval, items)}
         # the pool is usable again after the crash
         again = [c.value for c in map_unordered(pool, eval, ["40 + 2"])]
@@ -66,7 +68,7 @@ _CRASH_THEN_EXIT = textwrap.dedent("""
     die = "__import__('os')._exit(3)"
     if __name__ == "__main__":
         for _ in range(3):
-            with Pool(workers=2) as pool:
+            with Pool(workers=2, flights=False) as pool:
                 done = [c for c in map_unordered(pool, eval, ["1", die, "2", die, "3", "4"])]
             assert sum(c.error is not None for c in done) == 2
         print("exiting")
