@@ -9,6 +9,7 @@ tolerances for that reason, never bit for bit.
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 from importlib import metadata
@@ -24,18 +25,26 @@ PACKAGES: tuple[str, ...] = (
 def package_versions() -> dict[str, str]:
     """Versions of Python and of the packages a result depends on.
 
+    Read from the installed packages' metadata once per process: a read costs about 10 ms
+    a package, a tenth of a second of a short run's CPU time if every run read them again.
+
     Returns
     -------
     dict of str to str
         ``python`` and every package of :data:`PACKAGES` (``"absent"`` when not installed).
     """
-    out = {"python": platform.python_version()}
+    return dict(_installed_versions())
+
+
+@functools.cache
+def _installed_versions() -> tuple[tuple[str, str], ...]:
+    out = [("python", platform.python_version())]
     for name in PACKAGES:
         try:
-            out[name] = metadata.version(name)
+            out.append((name, metadata.version(name)))
         except metadata.PackageNotFoundError:
-            out[name] = "absent"
-    return out
+            out.append((name, "absent"))
+    return tuple(out)
 
 
 def cpu_features() -> dict[str, Any]:
