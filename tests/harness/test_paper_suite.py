@@ -197,7 +197,15 @@ def test_verdicts_do_not_depend_on_numpys_avx512_code_paths(
     import sys
 
     _, out = paper_run
-    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR"}
+    disabled = ("X86_V4", "AVX512_ICL", "AVX512_SPR")
+    if not set(disabled) & set(_summary(out)["environment"]["cpu"]["dispatched"]):
+        # numpy's dispatch is then the same with and without the variable: the second
+        # flight would compare the suite with itself (the standard 2-core machine's CPU has
+        # no AVX-512); reproducibility between processes is tested on its own (test_run,
+        # test_executors, test_campaign)
+        pytest.skip(f"numpy dispatches none of {', '.join(disabled)} on this CPU: nothing to "
+                    "switch off")
+    env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": " ".join(disabled)}
     other = tmp_path / "no_avx512"
     proc = subprocess.run(
         [sys.executable, "-m", "harness", "regress", str(paper_file), "--out", str(other),
