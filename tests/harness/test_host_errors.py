@@ -391,16 +391,17 @@ def _campaign(out: Path, runs: int, *extra: str) -> subprocess.Popen[str]:
 
 @pytest.mark.slow
 def test_a_second_campaign_on_a_busy_folder_is_refused_and_no_run_is_indexed_twice(
-        tmp_path: Path) -> None:
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "c"
     first = _campaign(out, 6)
     assert _wait_for(lambda: len(_workers(first.pid)) == 2)  # the first one is flying
     assert first.poll() is None
-    second = _harness(["campaign", "nominal", "--runs", "6", "--out", str(out),
-                       "--workers", "2", "--no-progress", *NOMINAL_SHORT])
-    assert second.returncode == EXIT_BAD_INPUT
-    lines = second.stderr.strip().splitlines()
-    assert len(lines) == 1 and f"pid {first.pid}" in lines[0], second.stderr
+    # the second campaign in this process: another process than the first's
+    assert main(["campaign", "nominal", "--runs", "6", "--out", str(out), "--workers", "2",
+                 "--no-progress", *NOMINAL_SHORT]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and f"pid {first.pid}" in lines[0], err
     first.communicate(timeout=WAIT_S)
     assert first.returncode == 0
     _flown_once(out, 6)

@@ -31,11 +31,17 @@ def _harness(*args: str, timeout: float = 120, cwd: Path | None = None
     ["serve", "--flightgear", "udp:127.0.0.1:0"],
     ["fly", "nominal", "--connect", "bogus", "--out", "unused"],
 ])
-def test_bad_input_is_one_line_and_exit_2(args, tmp_path):
-    proc = _harness(*args, cwd=tmp_path)
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"harness {args[0]}: error: ")
+def test_bad_input_is_one_line_and_exit_2(args, tmp_path, monkeypatch, capsys):
+    # through the real command line in this process, where it runs (a refused `harness fly`
+    # as a real process: tests/harness/test_hostile_inputs.py); --duration bounds a serve
+    # should a check ever let it fly
+    from harness import cli
+
+    monkeypatch.chdir(tmp_path)
+    bound = ["--duration", "1"] if args[0] == "serve" else []
+    assert cli.main([*args, *bound]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"harness {args[0]}: error: "), lines
     assert list(tmp_path.iterdir()) == []     # a refused command creates nothing
 
 
