@@ -145,7 +145,7 @@ def test_cli_exit_codes(tmp_path: Path, capsys) -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
-    card = apply_overrides(load_card(shipped_cards()["nominal"]), {"duration_s": 3000})
+    card = apply_overrides(load_card(shipped_cards()["nominal"]), {"duration_s": 300})
     card_path = tmp_path / "long.yaml"
     card_path.write_text(json.dumps(card.model_dump(mode="json", by_alias=True)))
     out = tmp_path / "out"
@@ -160,7 +160,7 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     # wait for an event, "a tenth of the card is flown", not for a clock
     assert proc.stdout is not None
     assert proc.stdout.readline().startswith("flying nominal")
-    assert proc.stdout.readline().strip() == "300.0 s of 3000 s flown"
+    assert proc.stdout.readline().strip() == "30.0 s of 300 s flown"
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=120) == 130
     proc.stdout.close()
@@ -170,7 +170,7 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     assert metrics["error"] == "interrupted (Ctrl-C)"
     assert metrics["abort_reason"] is None and metrics["criteria"] == []
     tel = read_telemetry(out / "telemetry.parquet")
-    assert 30000 <= len(tel["time_s"]) < 300000
+    assert 3000 <= len(tel["time_s"]) < 30000
     # the frame in flight when Ctrl-C lands is recorded but may not have completed
     last_s = tel["time_s"][-1]
     assert last_s - 1e-9 <= metrics["duration_s"] <= last_s + 0.01 + 1e-9
