@@ -228,6 +228,9 @@ def test_a_fresh_process_with_a_warm_cache_compiles_nothing(plant_factory, fligh
     assert warm["rows"] == here
 
 
+@pytest.mark.slow(reason="compiles every frame of the law in memory in a fresh process, about "
+                        "20 s of CPU; -m 'not slow' keeps the one kernel compiled in memory "
+                        "above")
 def test_a_controller_flies_the_same_frames_with_a_cache_folder_that_cannot_be_written(
         tmp_path: Path, plant_factory, flight) -> None:
     """Compiled in memory (nothing loaded from a cache), every mode flies the frames that

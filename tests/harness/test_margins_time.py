@@ -87,7 +87,9 @@ def _full_grid(loop: ct.StateSpace, omega: np.ndarray) -> tuple[Margin, np.ndarr
     return (float(alpha[i]), float(gain_db[i]), float(phase_deg[i]), float(omega[i])), alpha
 
 
-@pytest.mark.parametrize("channels", [1, 3, 6])
+@pytest.mark.parametrize("channels", [1, 3, pytest.param(6, marks=pytest.mark.slow(
+    reason="ab13md at every one of 2,000 frequencies of three random 6-channel loops, about "
+           "30 s of CPU; -m 'not slow' keeps the 1- and 3-channel loops"))])
 def test_screened_disk_margins_are_those_over_every_frequency(channels: int) -> None:
     """The ab13md bound is computed only where the screening bound allows it to be the
     largest; the margin is still the one over the whole grid, to the bit, and the screening
