@@ -9,8 +9,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -162,26 +160,36 @@ def test_junit_has_one_test_per_law_and_case(flown: dict[str, Any]) -> None:
     assert nan_case.find("failure") is not None
 
 
-def _harness(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "harness", "benchmark", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=600)
+def _harness(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, *args: str,
+             cwd: Path) -> tuple[int, str, str]:
+    """``harness benchmark ARGS`` through the real command line in this process, run in
+    ``cwd``: its exit code, stdout and stderr."""
+    from harness.cli import main
+
+    monkeypatch.chdir(cwd)
+    capsys.readouterr()
+    code = main(["benchmark", *args])
+    out, err = capsys.readouterr()
+    return code, out, err
 
 
-def test_compare_refuses_another_case_set_in_one_line(flown: dict[str, Any]) -> None:
+def test_compare_refuses_another_case_set_in_one_line(
+        flown: dict[str, Any], capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
     root = flown["root"]
-    ok = _harness("--compare", "out", "out2", cwd=root)
-    assert ok.returncode == 0, ok.stderr
-    assert ok.stdout.startswith("case set v1 ")
+    code, out, err = _harness(capsys, monkeypatch, "--compare", "out", "out2", cwd=root)
+    assert code == 0, err
+    assert out.startswith("case set v1 ")
     other = root / "other"
     other.mkdir(exist_ok=True)
     data = json.loads((root / "out" / "results.json").read_text())
     data["case_set"]["sha256"] = "0" * 64
     (other / "results.json").write_text(json.dumps(data))
-    bad = _harness("--compare", "out", "other", cwd=root)
-    assert bad.returncode == 2
-    assert bad.stderr.count("\n") == 1 and "different case sets" in bad.stderr
-    missing = _harness("--compare", "out", "nowhere", cwd=root)
-    assert missing.returncode == 2 and missing.stderr.count("\n") == 1
+    code, _, err = _harness(capsys, monkeypatch, "--compare", "out", "other", cwd=root)
+    assert code == 2
+    assert err.count("\n") == 1 and "different case sets" in err
+    code, _, err = _harness(capsys, monkeypatch, "--compare", "out", "nowhere", cwd=root)
+    assert code == 2 and err.count("\n") == 1
 
 
 @pytest.mark.parametrize(("law", "says"), [
@@ -191,12 +199,14 @@ def test_compare_refuses_another_case_set_in_one_line(flown: dict[str, Any]) -> 
     ("missing.py:make", "no file"),
 ])
 def test_bad_laws_are_refused_in_one_line_before_anything_is_written(
-        flown: dict[str, Any], law: str, says: str) -> None:
+        flown: dict[str, Any], law: str, says: str, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
     root = flown["root"]
     out = root / f"refused-{abs(hash(law))}"
-    result = _harness("--quick", "--law", law, "--out", str(out), cwd=root)
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.count("\n") == 1 and says in result.stderr, result.stderr
+    code, _, err = _harness(capsys, monkeypatch, "--quick", "--law", law, "--out", str(out),
+                            cwd=root)
+    assert code == 2, err
+    assert err.count("\n") == 1 and says in err, err
     assert not out.exists()
 
 
