@@ -66,14 +66,15 @@ def test_delay_flights_keep_the_deciding_criteria_only() -> None:
     assert [c.name for c in flight.criteria] == ["roll_rate", "pitch_rate", "yaw_rate"]
 
 
-def test_unknown_deciding_criterion_is_one_line_exit_2(tmp_path: Path) -> None:
+def test_unknown_deciding_criterion_is_one_line_exit_2(tmp_path: Path, capsys) -> None:
+    from harness.cli import main
+
     text = DELAY_CARD.read_text().replace("max_s: 0.4}", "max_s: 0.4, criteria: [nope]}")
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    proc = subprocess.run([sys.executable, "-m", "harness", "run", str(path), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, check=False)
-    assert proc.returncode == 2
-    assert "nope" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
 
 
@@ -101,14 +102,16 @@ def test_ideal_loop_common_delay_margin_is_the_smallest_axis_delay_margin() -> N
 
 
 @pytest.mark.slow
-def test_delay_margin_by_flights_matches_the_linear_closed_loop(tmp_path: Path) -> None:
+def test_delay_margin_by_flights_matches_the_linear_closed_loop(tmp_path: Path, capsys) -> None:
     """`harness run` of a card with a delay_margin criterion reports the delay found and its
     resolution; the delay is the linear closed loop's (the same law, JSBSim's linearization)
     to within two JSBSim steps."""
-    proc = subprocess.run([sys.executable, "-m", "harness", "run", str(DELAY_CARD), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, check=False)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "resolution 0.005 s" in proc.stdout
+    from harness.cli import main
+
+    code = main(["run", str(DELAY_CARD), "--out", str(tmp_path / "out")])
+    printed = capsys.readouterr()
+    assert code == 0, printed.out + printed.err
+    assert "resolution 0.005 s" in printed.out
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     found = next(c for c in metrics["criteria"] if c["kind"] == "delay_margin")
     assert found["resolution"] == pytest.approx(0.005)
@@ -128,6 +131,7 @@ def test_delay_margin_by_flights_matches_the_linear_closed_loop(tmp_path: Path) 
 
 
 def test_schema_lists_the_delay_and_disk_margin_kinds() -> None:
+    # a fresh process: the schema as `harness schema` loads it, nothing else imported
     proc = subprocess.run([sys.executable, "-m", "harness", "schema"], capture_output=True,
                           text=True, check=True)
     assert '"delay_margin"' in proc.stdout and '"disk_margin"' in proc.stdout

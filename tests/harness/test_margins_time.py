@@ -4,8 +4,6 @@ harness.analysis.disk_margins, harness.report.margins_time, the disk_margin crit
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import control as ct
@@ -37,16 +35,17 @@ def test_frozen_instants_span_the_window_both_ends_included() -> None:
 
 
 def test_margin_window_without_an_instant_is_one_line_exit_2_before_flying(
-        tmp_path: Path) -> None:
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from harness.cli import main
+
     card = tmp_path / "late.yaml"
     card.write_text("name: late\nduration_s: 30\ncriteria:\n"
                     "  - {name: pm, kind: min_phase_margin_deg, window: {start_s: 40}}\n")
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "harness", "run", str(card), "--out", str(out)],
-                          capture_output=True, text=True, check=False)
-    assert proc.returncode == 2
-    assert len(proc.stderr.strip().splitlines()) == 1
-    assert "no instant to freeze them at" in proc.stderr
+    assert main(["run", str(card), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "no instant to freeze them at" in err
     assert not out.exists()
 
 

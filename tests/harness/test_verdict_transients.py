@@ -174,7 +174,9 @@ def test_bad_windows_are_one_clear_error(criteria: list[dict], message: str) -> 
         card(criteria)
 
 
-def test_check_and_run_refuse_a_window_past_the_end_before_flying(tmp_path) -> None:
+def test_check_and_run_refuse_a_window_past_the_end_before_flying(tmp_path, capsys) -> None:
+    from harness.cli import main
+
     path = tmp_path / "late.yaml"
     path.write_text(
         "name: late\nduration_s: 20\n"
@@ -184,10 +186,8 @@ def test_check_and_run_refuse_a_window_past_the_end_before_flying(tmp_path) -> N
         " window: {at: 'fault:lock:end'}}]\n"
     )
     for command in (["check", str(path)], ["run", str(path), "--out", str(tmp_path / "o")]):
-        proc = subprocess.run([sys.executable, "-m", "harness", *command], capture_output=True,
-                              text=True, check=False)
-        assert proc.returncode == 2
-        lines = proc.stderr.strip().splitlines()
+        assert main(command) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and "ends at 21 s, after the run's end" in lines[0]
     assert not (tmp_path / "o").exists()
 
