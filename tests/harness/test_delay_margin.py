@@ -125,9 +125,14 @@ def test_delay_margin_by_flights_matches_the_linear_closed_loop(tmp_path: Path, 
                                   controller_rate_hz=card.controller_rate_hz,
                                   added_delay_steps=steps)
 
-    steps = loops.common_delay_margin_steps(law.sys, plant_with_delay, max_steps=80)
-    assert steps is not None
-    assert abs(found["value"] - steps / card.sim_rate_hz) <= 2.0 / card.sim_rate_hz + 1e-9
+    # the linear loop's first unstable delay is within two JSBSim steps of the flights': with
+    # the loop stable below its first unstable delay (as loops.common_delay_margin_steps,
+    # which searches for it, assumes), stable just below that band and unstable at its top
+    found_steps = found["value"] * card.sim_rate_hz
+    below = math.ceil(found_steps - 2.0 - 1e-9 * card.sim_rate_hz) - 1
+    above = math.floor(found_steps + 2.0 + 1e-9 * card.sim_rate_hz)
+    assert below < 0 or loops.is_stable(law.sys, plant_with_delay(below))
+    assert not loops.is_stable(law.sys, plant_with_delay(above))
 
 
 def test_schema_lists_the_delay_and_disk_margin_kinds() -> None:
