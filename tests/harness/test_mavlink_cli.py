@@ -45,14 +45,15 @@ def test_bad_input_is_one_line_and_exit_2(args, tmp_path, monkeypatch, capsys):
     assert list(tmp_path.iterdir()) == []     # a refused command creates nothing
 
 
-def test_fly_without_a_vehicle_says_so(tmp_path):
+def test_fly_without_a_vehicle_says_so(tmp_path, capsys):
+    from harness import cli
+
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    proc = _harness("fly", "nominal", "--connect", f"udpin:127.0.0.1:{port}",
-                    "--out", str(tmp_path), "--timeout", "1")
-    assert proc.returncode == 2
-    assert "no vehicle heard" in proc.stderr
+    assert cli.main(["fly", "nominal", "--connect", f"udpin:127.0.0.1:{port}",
+                     "--out", str(tmp_path), "--timeout", "1"]) == 2
+    assert "no vehicle heard" in capsys.readouterr().err
 
 
 def test_list_cards_numbers_the_shipped_cards():
@@ -153,12 +154,13 @@ def test_serve_writes_the_telemetry_and_tlog_it_was_given(tmp_path, capsys):
     assert tlog.stat().st_size > 0
 
 
-def test_fly_with_a_bad_tlog_names_tlog(tmp_path):
+def test_fly_with_a_bad_tlog_names_tlog(tmp_path, capsys):
+    from harness import cli
+
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
-    proc = _harness("fly", "nominal", "--connect", "udpin:127.0.0.1:0", "--out",
-                    str(tmp_path / "out"), "--tlog", str(blocker / "fly.tlog"),
-                    "--timeout", "1")
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
+    assert cli.main(["fly", "nominal", "--connect", "udpin:127.0.0.1:0", "--out",
+                     str(tmp_path / "out"), "--tlog", str(blocker / "fly.tlog"),
+                     "--timeout", "1"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "error: --tlog" in lines[0] and "--connect" not in lines[0]
