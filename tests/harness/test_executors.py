@@ -84,6 +84,13 @@ def test_a_process_whose_pool_lost_workers_exits() -> None:
     assert proc.stdout.strip() == "exiting"
 
 
+def test_a_pool_of_other_work_starts_its_workers_without_the_flight_layer() -> None:
+    probe = "'harness.flight.run' in __import__('sys').modules"
+    with Pool(workers=1, flights=False) as pool:
+        (done,) = map_unordered(pool, eval, [probe])
+    assert (done.value, done.error) == (False, None)
+
+
 def test_pool_rejects_zero_workers() -> None:
     with pytest.raises(ValueError, match="at least 1"):
         Pool(workers=0).__enter__()
