@@ -25,8 +25,8 @@ PACKAGES: tuple[str, ...] = (
 def package_versions() -> dict[str, str]:
     """Versions of Python and of the packages a result depends on.
 
-    Read from the installed packages' metadata once per process: a read costs about 10 ms
-    a package, a tenth of a second of a short run's CPU time if every run read them again.
+    Read from the installed packages' metadata once per process: reading them costs about
+    10 ms of CPU (all of :data:`PACKAGES`), which every run recorded them paid again.
 
     Returns
     -------
