@@ -25,8 +25,8 @@ PACKAGES: tuple[str, ...] = (
 def package_versions() -> dict[str, str]:
     """Versions of Python and of the packages a result depends on.
 
-    Read from the installed packages' metadata once per process: reading them costs about
-    10 ms of CPU (all of :data:`PACKAGES`), which every run recorded them paid again.
+    Read from the installed packages' metadata once per process, not by every run that
+    records them (a reading of all of :data:`PACKAGES` costs about 10 ms of CPU).
 
     Returns
     -------
