@@ -15,6 +15,7 @@ nav:
   - Margins of an adaptive law: margins.md
   - Your own control law: own-law.md
   - The benchmark: benchmark.md
+  - Benchmark results: benchmark-results.md
   - MAVLink and ground stations: mavlink.md
   - MAVLink parameters and peers: mavlink-parameters.md
   - Speed: speed.md

@@ -48,6 +48,7 @@ GOLDEN_FILES = {
     "sensitivity_golden.json": "harness regress --suite sensitivity: runs/sensitivity/summary.json",
     "adaptation_golden.json": "harness adaptation: runs/hq/adaptation.json",
     "benchmark_golden.json": "harness benchmark --quick: runs/benchmark/results.json",
+    "benchmark_full_golden.json": "harness benchmark: runs/benchmark-full/results.json",
 }
 
 
@@ -66,5 +67,6 @@ def test_generated_tables_are_what_the_golden_summary_renders() -> None:
         assert blocks(render_page(text, golden)) == blocks(text), (
             f"{page.name}: regenerate with python -m harness.report.doctables "
             "runs/paper/summary.json runs/robustness/summary.json runs/sensitivity/summary.json "
-            "runs/hq/adaptation.json runs/benchmark/results.json " + str(page.relative_to(ROOT)))
+            "runs/hq/adaptation.json runs/benchmark/results.json "
+            "runs/benchmark-full/results.json " + str(page.relative_to(ROOT)))
     assert found == set(TABLES)  # every table is in a page, and only these

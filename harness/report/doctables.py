@@ -505,8 +505,9 @@ def figures_of(data: Mapping[str, Any]) -> dict[str, Any]:
     data : mapping
         A suite's ``summary.json`` (``harness regress``; the ``sensitivity`` suite's figures
         go under ``sensitivity``), an ``adaptation.json`` (``harness adaptation``: under
-        ``adaptation``), a benchmark's ``results.json`` (``harness benchmark``: under
-        ``benchmark``) or key figures already (a golden file).
+        ``adaptation``), a benchmark's ``results.json`` (``harness benchmark``: a quick
+        run's under ``benchmark``, a full run's under ``benchmark_full``) or key figures
+        already (a golden file).
 
     Returns
     -------
@@ -528,14 +529,15 @@ def figures_of(data: Mapping[str, Any]) -> dict[str, Any]:
     if "columns" in data and "rows" in data:
         return {"adaptation": adaptation_figures(data)}
     if "case_set" in data and "aggregates" in data:
-        return {"benchmark": benchmark_tables.benchmark_figures(data)}
+        return {benchmark_tables.figures_key(data): benchmark_tables.benchmark_figures(data)}
     if data and set(data) <= {*TABLE_INPUTS, "runs", "claims", "groups"}:
         return dict(data)
     raise ValueError("not a summary.json, adaptation.json, results.json or golden file")
 
 
 #: The keys of the inputs other than the paper and robustness suites' (:func:`figures_of`).
-TABLE_INPUTS: tuple[str, ...] = ("sensitivity", "adaptation", "benchmark")
+TABLE_INPUTS: tuple[str, ...] = ("sensitivity", "adaptation", benchmark_tables.QUICK_KEY,
+                                 benchmark_tables.FULL_KEY)
 
 _USAGE = ("usage: python -m harness.report.doctables INPUT.json [INPUT.json ...] "
           "(PAGE.md [PAGE.md ...] | --figures OUT.json)")
