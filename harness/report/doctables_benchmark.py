@@ -55,19 +55,28 @@ def _law_figures(runs: Sequence[Mapping[str, Any]], per_law: Mapping[str, Any]
     }
 
 
-def _sweeps(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """A law's severity sweeps: case -> levels flown, passed and survived."""
+def _sweeps(runs: Sequence[Mapping[str, Any]], cases: Mapping[str, Any]) -> dict[str, Any]:
+    """A law's severity sweeps: case -> runs flown (``levels``), survived, the severities of
+    the runs passed, each level's passed runs of its runs (``rates``: severity, passed, of)
+    and the worst severity passing with every milder one (``worst_passing``, the
+    aggregates')."""
     sweeps: dict[str, Any] = {}
     for run in runs:
         if run.get("severity") is None:
             continue
-        sweep = sweeps.setdefault(run["case"], {"levels": 0, "passed": [], "survived": 0})
+        sweep = sweeps.setdefault(run["case"], {"levels": 0, "passed": [], "survived": 0,
+                                                "rates": {}})
         sweep["levels"] += 1
         sweep["survived"] += bool(run.get("survived"))
+        rate = sweep["rates"].setdefault(run["severity"], [0, 0])
+        rate[0] += bool(run.get("passed"))
+        rate[1] += 1
         if run.get("passed"):
             sweep["passed"].append(run["severity"])
-    for sweep in sweeps.values():
+    for case, sweep in sweeps.items():
         sweep["passed"].sort()
+        sweep["rates"] = [[s, k, n] for s, (k, n) in sorted(sweep["rates"].items())]
+        sweep["worst_passing"] = (cases.get(case, {}).get("severity") or {}).get("worst_passing")
     return sweeps
 
 
@@ -133,10 +142,12 @@ def benchmark_figures(results: Mapping[str, Any]) -> dict[str, Any]:
         criterion of K4 or K2 failed; ``cases`` and ``cases_pass``/``_fail``/``_inconclusive``
         from the aggregates; ``twins`` and ``twins_k4``, the twins that met every K4
         criterion; ``cpu_time_s`` and ``cpu_s_per_simulated_s``, the machine's, not compared
-        by any test), ``sweeps`` (law -> case -> ``levels``, ``survived``, the severities
-        ``passed``), ``pairs`` (the paired comparisons: ``a``, ``b``, ``a_only``, ``b_only``,
-        ``p_holm``, ``winner``) and ``aborted_by_all`` (the cases whose case runs every law
-        aborted at least once: twins and severity levels left out); and by law: ``cases``
+        by any test), ``sweeps`` (law -> case -> ``levels``, the runs flown, ``survived``, the
+        severities of the runs ``passed``, ``rates``, each level's passed runs of its runs,
+        and ``worst_passing``), ``pairs`` (the paired comparisons: ``a``, ``b``, ``a_only``,
+        ``b_only``, ``p_holm``, ``winner``) and ``aborted_by_all`` (the cases whose case runs
+        every law aborted at least once: twins and severity levels left out); and by law:
+        ``cases``
         (case -> ``class``, ``passed``, ``of``, ``low``, ``high``), ``margins`` (criterion
         name of :data:`MARGIN_CRITERIA` -> ``judged``, ``passed``, ``valued``, ``limit``,
         ``unit``, ``median``, ``least``; empty in a quick run) and ``gain_probes`` (case ->
@@ -154,7 +165,8 @@ def benchmark_figures(results: Mapping[str, Any]) -> dict[str, Any]:
         "case_set_version": results["case_set"]["version"],
         "runs": len(results["runs"]),
         "laws": {law: _law_figures(by_law[law], per_law[law]) for law in laws},
-        "sweeps": {law: _sweeps(by_law[law]) for law in laws},
+        "sweeps": {law: _sweeps(by_law[law], results["aggregates"]["cases"][law])
+                   for law in laws},
         "pairs": [{key: pair[key] for key in ("a", "b", "a_only", "b_only", "p_holm", "winner")}
                   for pair in results["aggregates"]["dominance"]],
         "aborted_by_all": sorted(set.intersection(*aborted)) if aborted else [],
@@ -223,12 +235,9 @@ def pairs_table(figures: Mapping[str, Any], key: str = QUICK_KEY) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _severities(values: Sequence[float]) -> str:
-    return ", ".join(f"{v:g}" for v in values) if values else "none"
-
-
 def sweeps_table(figures: Mapping[str, Any], key: str = QUICK_KEY) -> str:
-    """Per law and severity sweep: the levels survived and the severities passed.
+    """Per law and severity sweep: runs survived, each level's runs passed, the worst
+    severity passing.
 
     Parameters
     ----------
@@ -246,19 +255,26 @@ def sweeps_table(figures: Mapping[str, Any], key: str = QUICK_KEY) -> str:
     data = _figures(figures, key)
     sweeps = data["sweeps"]
     cases = sorted({case for law in sweeps.values() for case in law})
-    lines = ["| law | " + " | ".join(f"{c}: survived, severities passed" for c in cases) + " |",
+    lines = ["| law | " + " | ".join(f"{c}: survived; passed per level; worst passing"
+                                     for c in cases) + " |",
              "|---|" + "---|" * len(cases)]
     for name, law in sweeps.items():
         cells = []
         for case in cases:
             sweep = law.get(case)
-            cells.append("–" if sweep is None else
-                         f"{sweep['survived']} of {sweep['levels']}, "
-                         f"{_severities(sweep['passed'])}")
+            cells.append("–" if sweep is None else _sweep_cell(sweep))
         lines.append(f"| {name} | {' | '.join(cells)} |")
     aborted = ", ".join(data["aborted_by_all"]) or "none"
     return ("\n".join(lines) + "\n\nCases every law aborted in at least one of its case runs "
             f"(twins and severity levels left out): {aborted}; {data['runs']} runs in all.\n")
+
+
+def _sweep_cell(sweep: Mapping[str, Any]) -> str:
+    """``survived of runs; severity passed/of ...; worst passing``: one law's sweep."""
+    rates = ", ".join(f"{s:g}: {k}/{n}" for s, k, n in sweep["rates"])
+    worst = sweep["worst_passing"]
+    return (f"{sweep['survived']} of {sweep['levels']}; {rates}; "
+            f"{'none' if worst is None else f'{worst:g}'}")
 
 
 def cases_table(figures: Mapping[str, Any], key: str = FULL_KEY) -> str:
