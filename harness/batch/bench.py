@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -156,6 +157,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="measure campaign throughput (runs/min) with 1 and 2 workers instead")
     parser.add_argument("--runs", type=int, default=12,
                         help="campaign runs per worker count, with --campaign (default 12)")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="with --campaign: measure this many times and report each "
+                             "scaling and their median (default 1)")
 
     parser.add_argument("--seconds", type=options.positive, default=2.0,
                         help=f"wall-clock seconds per measurement, at most {MAX_SECONDS:g} "
@@ -167,8 +171,10 @@ def main(args: argparse.Namespace) -> int:
 
     if args.seconds > MAX_SECONDS:
         raise UserError(f"--seconds {args.seconds:g}: at most {MAX_SECONDS:g} per measurement")
+    if args.repeat != 1 and not args.campaign:
+        raise UserError(f"--repeat {args.repeat}: only with --campaign")
     if args.campaign:
-        return _campaign(args.runs, args.json)
+        return _campaign(args.runs, args.json, args.repeat)
     result = measure(args.seconds)
     if args.json:
         print(json.dumps(result))
@@ -239,22 +245,36 @@ def measure_throughput(card_path: Path, work_dir: Path, *, runs: int = 4,
             "scaling": {k: v["runs_per_min_executing"] / base for k, v in per.items()}}
 
 
-def _campaign(runs: int, as_json: bool) -> int:
-    """Campaign throughput of the :data:`BENCH_CARD` card with 1 and 2 workers."""
+def _campaign(runs: int, as_json: bool, repeat: int = 1) -> int:
+    """Campaign throughput of the :data:`BENCH_CARD` card with 1 and 2 workers, ``repeat``
+    times in a row; the scaling reported is the median of the repeats'."""
     # start-up time: the card schema only for --campaign
     from harness.cards import shipped_cards  # noqa: PLC0415
 
     if runs < 1:
         raise UserError(f"--runs must be at least 1, got {runs}")
-    with tempfile.TemporaryDirectory(prefix="harness-bench-") as work:
-        result = measure_throughput(shipped_cards()[BENCH_CARD], Path(work), runs=runs)
+    if repeat < 1:
+        raise UserError(f"--repeat must be at least 1, got {repeat}")
+    results = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory(prefix="harness-bench-") as work:
+            results.append(measure_throughput(shipped_cards()[BENCH_CARD], Path(work),
+                                              runs=runs))
+    median = {k: statistics.median(r["scaling"][k] for r in results)
+              for k in results[0]["scaling"]}
     if as_json:
-        print(json.dumps(result))
+        print(json.dumps(results[0] if repeat == 1 else
+                         {"repeats": results, "median_scaling": median}))
         return 0
-    for workers, row in result["per_workers"].items():
-        print(f"{workers} worker(s): started in {row['worker_start_s']:.2f} s; "
-              f"{row['runs_per_min_executing']:.0f} runs/min executing, "
-              f"{row['runs_per_min']:.0f} runs/min end to end ({runs} runs of {BENCH_CARD})")
-    for workers, ratio in result["scaling"].items():
-        print(f"scaling at {workers} worker(s): {ratio:.2f}")
+    for i, result in enumerate(results, 1):
+        label = f"repeat {i} of {repeat}: " if repeat > 1 else ""
+        for workers, row in result["per_workers"].items():
+            print(f"{label}{workers} worker(s): started in {row['worker_start_s']:.2f} s; "
+                  f"{row['runs_per_min_executing']:.0f} runs/min executing, "
+                  f"{row['runs_per_min']:.0f} runs/min end to end ({runs} runs of "
+                  f"{BENCH_CARD})")
+    for workers, ratio in median.items():
+        each = ", ".join(f"{r['scaling'][workers]:.2f}" for r in results)
+        print(f"scaling at {workers} worker(s): {ratio:.2f}"
+              + (f" (median of {repeat}: {each})" if repeat > 1 else ""))
     return 0

@@ -56,3 +56,20 @@ def test_bench_campaign_reports_runs_per_minute_per_worker_count(capsys) -> None
         assert row["executed"] == 1.0 and row["runs_per_min"] > 0.0
         assert row["worker_start_s"] >= 0.0
     assert result["scaling"]["1"] == 1.0
+
+
+@pytest.mark.slow
+def test_bench_campaign_repeats_and_reports_the_median_scaling(capsys) -> None:
+    assert main(["bench", "--campaign", "--runs", "1", "--repeat", "3", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert len(result["repeats"]) == 3
+    each = sorted(r["scaling"]["2"] for r in result["repeats"])
+    assert result["median_scaling"]["2"] == each[1]
+    assert result["median_scaling"]["1"] == 1.0
+
+
+@pytest.mark.parametrize("argv", [["bench", "--campaign", "--repeat", "0"],
+                                  ["bench", "--repeat", "3"]])
+def test_bench_rejects_a_repeat_it_cannot_use(argv, capsys) -> None:
+    assert main(argv) == 2
+    assert "--repeat" in capsys.readouterr().err
