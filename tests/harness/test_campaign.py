@@ -197,8 +197,9 @@ def test_interrupted_campaign_resumes_without_redoing_finished_runs(tmp_path: Pa
     # background inherits SIGINT ignored (POSIX), and Python then never raises Ctrl-C
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and len(read_index(out)) < 2:
+    # no wall-clock deadline: on a loaded machine the workers' start alone can take minutes
+    while len(read_index(out)) < 2:
+        assert proc.poll() is None, "the campaign ended before two runs were in its index"
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=120)
