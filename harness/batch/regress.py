@@ -25,7 +25,7 @@ Writes into DIR:
 - ``runs/<run id>/``: each run's telemetry and metrics (as ``harness run``; its PNG plots
   only with ``--run-plots``, and never for a seeded group's runs: the report's figures show
   every run). With ``--keep-telemetry failed`` (the default) a seeded run that passes cleanly
-  (see :class:`harness.batch.robustness.FullTelemetry`) keeps a decimated trace
+  (see :class:`harness.batch.outcomes.FullTelemetry`) keeps a decimated trace
   (:data:`harness.core.record.TRACE_ROWS` rows, said so under ``telemetry`` in its metrics)
   instead of every frame; ``--keep-telemetry all`` keeps every frame of every run;
 - ``summary.json``: one entry per run with its status and metrics, the claims, the seeded
@@ -104,12 +104,8 @@ from harness.batch.executors import (
     run_specs,
     workers_for,
 )
-from harness.batch.robustness import (
-    MEASURE_TEXT,
-    FullTelemetry,
-    evaluate_groups,
-    group_message,
-)
+from harness.batch.outcomes import FullTelemetry
+from harness.batch.robustness import MEASURE_TEXT, evaluate_groups, group_message
 from harness.batch.suite import Suite, SuiteRun, evaluate_claims, resolve_suite
 from harness.core.cards import apply_overrides, load_card
 from harness.core.environment import environment
@@ -180,7 +176,9 @@ def validate_cards(suite: Suite) -> None:
     Parameters
     ----------
     suite : Suite
-        The suite; each card file is loaded once, then each run's overrides are applied.
+        The suite; each card file is loaded once, then each run's overrides are applied,
+        once per card and overrides (a seeded group's runs differ in their seed only, which
+        no card or law check reads: 148 runs of the paper suite are 34 checks).
 
     Raises
     ------
@@ -190,7 +188,12 @@ def validate_cards(suite: Suite) -> None:
     """
 
     cards: dict[Path, Any] = {}
+    checked: set[tuple[Path, str]] = set()
     for run in suite.runs:
+        key = (run.card_path, repr(run.overrides))  # override values may be lists
+        if key in checked:
+            continue
+        checked.add(key)
         if run.card_path not in cards:
             cards[run.card_path] = load_card(run.card_path)
         card = cards[run.card_path]
@@ -240,7 +243,7 @@ KEEP_TELEMETRY: tuple[str, ...] = ("failed", "all")
 def telemetry_policies(suite: Suite, tolerances: Sequence[tuple[str, Tolerance]],
                        keep: str) -> dict[str, FullTelemetry]:
     """Per seeded group id, which of its runs keep their full telemetry (see
-    :class:`harness.batch.robustness.FullTelemetry`); empty with ``keep="all"``.
+    :class:`harness.batch.outcomes.FullTelemetry`); empty with ``keep="all"``.
 
     Parameters
     ----------

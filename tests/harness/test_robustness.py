@@ -439,7 +439,7 @@ def test_report_has_a_robustness_table_per_scenario_with_worst_seeds(tmp_path: P
 ])
 def test_a_seeded_run_keeps_its_full_telemetry_when_it_fails_or_is_marginal(
         fields: dict[str, Any], measures: tuple[str, ...], full: bool) -> None:
-    from harness.batch.robustness import FullTelemetry
+    from harness.batch.outcomes import FullTelemetry
 
     keep = FullTelemetry(measures, tuple(DEFAULT_TOLERANCES))
     assert keep(paper_record(**fields)["metrics"]) is full
@@ -462,3 +462,21 @@ def test_the_policy_goes_to_seeded_runs_only_and_all_keeps_everything() -> None:
     assert set(seeded.full_telemetry.measures) == {"verdict", "paper", "flight_test"}
     assert pickle.loads(pickle.dumps(seeded)) == seeded  # it travels to the worker
     assert telemetry_policies(suite, DEFAULT_TOLERANCES, "all") == {}
+
+
+def test_a_worker_judges_its_seeded_runs_without_the_parents_statistics() -> None:
+    """The policy a seeded run carries to its worker unpickles there without importing
+    ``scipy.stats`` (the groups' intervals, which only the parent computes)."""
+    import pickle
+    import subprocess
+    import sys
+
+    from harness.batch.outcomes import FullTelemetry
+
+    policy = pickle.dumps(FullTelemetry(("paper",), tuple(DEFAULT_TOLERANCES)))
+    probe = ("import pickle, sys; pickle.loads(sys.stdin.buffer.read()); "
+             "print(sorted(m for m in ('scipy.stats', 'harness.batch.robustness') "
+             "if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", probe], input=policy, capture_output=True,
+                          check=True)
+    assert done.stdout.decode().strip() == "[]"
