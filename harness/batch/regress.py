@@ -100,6 +100,7 @@ from harness.batch.executors import (
     RunSpec,
     add_executor_arguments,
     check_executor_arguments,
+    exit_without_collecting,
     map_unordered,
     run_specs,
     workers_for,
@@ -745,6 +746,7 @@ def main(args: argparse.Namespace) -> int:
         raise UserError(str(exc)) from None
 
     check_executor_arguments(args)
+    exit_without_collecting()  # the command's process ends when it returns
     laws = [law_spec_from(spec, Path.cwd()) for spec in args.law]
     suite = resolve_suite(args.suite_path, args.suite_name, laws)
     try:

@@ -91,6 +91,23 @@ def test_a_pool_of_other_work_starts_its_workers_without_the_flight_layer() -> N
     assert (done.value, done.error) == (False, None)
 
 
+_FREEZE_AT_EXIT = textwrap.dedent("""
+    import atexit, gc
+    atexit.register(lambda: print(gc.get_freeze_count() > 0))  # runs after those below
+    from harness.batch.executors import exit_without_collecting
+    exit_without_collecting()
+    exit_without_collecting()
+    print(gc.get_freeze_count())
+""")
+
+
+def test_a_process_that_asks_for_it_exits_with_its_objects_frozen() -> None:
+    # a worker's exit (and then its suite's) waits for no last collection of its objects
+    proc = subprocess.run([sys.executable, "-c", _FREEZE_AT_EXIT], capture_output=True,
+                          text=True, check=True)
+    assert proc.stdout.split() == ["0", "True"]
+
+
 def test_pool_rejects_zero_workers() -> None:
     with pytest.raises(ValueError, match="at least 1"):
         Pool(workers=0).__enter__()
