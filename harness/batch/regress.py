@@ -39,7 +39,8 @@ Writes into DIR:
   that does not is a ``<failure>``, a documented non-reproduction (expected not to hold)
   ``<skipped>`` with its note, a claim that cannot be evaluated an ``<error>``;
 - ``report.html``: self-contained report (tables, findings, baseline deltas, figures); with
-  ``--svg`` every figure also as SVG in ``figures/``.
+  ``--svg`` every figure also as SVG in ``figures/``. Its figures are drawn on the workers,
+  each group's as soon as its runs have flown, between the other runs (:class:`FlownRuns`).
 
 Expectations are met within tolerance: a run expected to PASS that FAILs only on criteria whose
 values are within their tolerance of the limit (``criteria.<name>.value``, default 0.05 or 5 %)
@@ -66,7 +67,9 @@ while the suite writes into it (:class:`harness.core.outdir.FolderLock`).
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import contextlib
+import copy
 import datetime as dt
 import os
 import shutil
@@ -123,8 +126,9 @@ from harness.errors import (
     STATUSES,
     UserError,
 )
+from harness.report.groups import group_figures
 from harness.report.sections import envelope_note
-from harness.report.suite import FigureJob, MapGroups, write_suite_report
+from harness.report.suite import SVG_FOLDER, FigureJob, MapGroups, write_suite_report
 
 SUMMARY_FORMAT = "nf15b-harness-summary"
 
@@ -276,6 +280,108 @@ def _spec(run: SuiteRun, out_dir: Path, plots: bool,
         plots=plots and run.seeded_group is None,
         full_telemetry=(policies or {}).get(run.seeded_group or ""),
     )
+
+
+class FlownRuns:
+    """A suite's runs as they end: their records, and the report's figure groups drawn
+    while the other runs fly.
+
+    Given each run's outcome as it ends (:meth:`add`, ``on_outcome`` of
+    :func:`harness.batch.executors.run_specs`), it makes the run's record and, once the last
+    run of a figure group (:func:`harness.report.suite.figure_jobs`) has ended, sends the
+    group's figures to the pool, where they are drawn between runs: the report then only
+    collects them (:meth:`map_groups`), and the workers are not left idle at the end of the
+    runs nor between the runs and the figures. A group whose task fails is drawn again
+    here, so its error is the one drawing it in this process gives; a group not drawn yet
+    is drawn on the pool then. A worker that dies drawing (a crash in native code) breaks
+    the pool as a run's death does: the runs in flight are flown again one at a time to
+    find the one that killed it (:func:`harness.batch.executors.map_unordered`), so a run
+    alone in flight then is reported as the one that died (``ERROR``, a host error, never a
+    verdict).
+
+    Parameters
+    ----------
+    pool : Pool
+        The open pool the runs fly on.
+    suite : Suite
+        The suite.
+    out_dir : Path
+        The suite's output folder.
+    svg_dir : Path or None
+        Folder of the report's SVG figures (``--svg``), or None.
+    tolerances : sequence of (pattern, Tolerance)
+        The suite run's tolerances (each record's marginal criteria).
+    """
+
+    def __init__(self, pool: Pool, suite: Suite, out_dir: Path, svg_dir: Path | None,
+                 tolerances: Sequence[tuple[str, Tolerance]]) -> None:
+        self._pool, self._out_dir, self._svg_dir = pool, out_dir, svg_dir
+        self._tolerances = tolerances
+        self._runs = {run.run_id: (i, run) for i, run in enumerate(suite.runs)}
+        self._records: list[dict[str, Any] | None] = [None] * len(suite.runs)
+        self._members: dict[str, list[int]] = {}
+        for i, run in enumerate(suite.runs):
+            if run.seeded_group is None:
+                self._members.setdefault(run.group or run.run_id, []).append(i)
+        self._drawing: dict[tuple[str, tuple[str, ...]], cf.Future] = {}
+
+    def add(self, outcome: RunOutcome) -> None:
+        """Record a run that ended; send its figure group to the pool when it is complete.
+
+        Parameters
+        ----------
+        outcome : RunOutcome
+            How the run ended.
+        """
+        index, run = self._runs[outcome.spec.run_id]
+        self._records[index] = _record(run, outcome, self._out_dir, self._tolerances)
+        if run.seeded_group is not None:
+            return
+        name = run.group or run.run_id
+        members = [self._records[i] for i in self._members[name]]
+        if all(r is not None for r in members):
+            # a copy: the pool may pickle the job after the records gain their baseline
+            job: FigureJob = (name, copy.deepcopy(members), self._out_dir, self._svg_dir)
+            self._drawing[_job_key(job)] = self._pool.submit(group_figures, job)
+
+    def records(self) -> list[dict[str, Any]]:
+        """Every run's record, in the suite's order (once every run has ended).
+
+        Returns
+        -------
+        list of dict
+        """
+        return [r for r in self._records if r is not None]
+
+    def map_groups(self, fn: Callable[[FigureJob], list[str]],
+                   jobs: Sequence[FigureJob]) -> list[list[str]]:
+        """The figures of every job, in order (a :data:`harness.report.suite.MapGroups`).
+
+        Parameters
+        ----------
+        fn : callable
+            :func:`harness.report.groups.group_figures`.
+        jobs : sequence of FigureJob
+            The report's figure groups.
+
+        Returns
+        -------
+        list of list of str
+            Each job's HTML fragments.
+        """
+        later = [job for job in jobs if _job_key(job) not in self._drawing]
+        drawn = dict(zip(map(_job_key, later), _draw_on(self._pool)(fn, later), strict=True))
+        for job in jobs:
+            key = _job_key(job)
+            if key not in drawn:
+                future = self._drawing[key]
+                drawn[key] = future.result() if future.exception() is None else fn(job)
+        return [drawn[_job_key(job)] for job in jobs]
+
+
+def _job_key(job: FigureJob) -> tuple[str, tuple[str, ...]]:
+    """A figure job's group name and run ids."""
+    return job[0], tuple(r["id"] for r in job[1])
 
 
 def _draw_on(pool: Pool) -> MapGroups:
@@ -478,10 +584,23 @@ def _run_locked(suite: Suite, out_dir: Path, baseline: Mapping[str, Any] | None,
     with pool:
         remove_stale_runs(out_dir, specs)
         executor_text = pool.description
-        outcomes = run_specs(specs, pool, label=f"suite {suite.name}", progress=progress)
-    wall_time_s = time.perf_counter() - start
-    records = [_record(run, o, out_dir, tolerances)
-               for run, o in zip(suite.runs, outcomes, strict=True)]
+        flown = FlownRuns(pool, suite, out_dir, out_dir / SVG_FOLDER if svg else None,
+                                     tolerances)
+        run_specs(specs, pool, on_outcome=flown.add, label=f"suite {suite.name}",
+                  progress=progress)
+        wall_time_s = time.perf_counter() - start
+        return _write_results(suite, out_dir, flown, baseline, baseline_path, tolerances,
+                              wall_time_s=wall_time_s, executor_text=executor_text,
+                              update_baseline=update_baseline, svg=svg)
+
+
+def _write_results(suite: Suite, out_dir: Path, flown: FlownRuns,
+                   baseline: Mapping[str, Any] | None, baseline_path: Path | None,
+                   tolerances: Sequence[tuple[str, Tolerance]], *, wall_time_s: float,
+                   executor_text: str, update_baseline: bool, svg: bool) -> SuiteResult:
+    """Judge a flown suite (claims, groups, baseline) and write its summary, junit and report
+    (its figures collected from ``flown``, on the pool still open)."""
+    records = flown.records()
     by_id = {r["id"]: r for r in records}
     claims = evaluate_claims(suite.claims, by_id)
     groups = evaluate_groups(suite.groups, by_id, tolerances)
@@ -530,8 +649,7 @@ def _run_locked(suite: Suite, out_dir: Path, baseline: Mapping[str, Any] | None,
             f"not written: {host_errors} run(s) ERROR (a host error); run the suite again")
     write_json(out_dir / "summary.json", summary)
     atomic_write(out_dir / "junit.xml", junit_xml(summary))
-    with pool:  # the report's figures, one group per task on the same workers
-        write_suite_report(summary, out_dir, svg=svg, map_groups=_draw_on(pool))
+    write_suite_report(summary, out_dir, svg=svg, map_groups=flown.map_groups)
     return SuiteResult(summary=summary, exit_code=code, out_dir=out_dir)
 
 

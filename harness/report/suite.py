@@ -59,7 +59,8 @@ def render_suite_report(summary: Mapping[str, Any], base_dir: Path,
         Folder next to the report to write each figure as SVG too (linked from the report).
     map_groups : callable, optional
         ``map_groups(group_figures, jobs)`` returns :func:`group_figures` of every job, in
-        order (``harness regress`` draws them on its workers); in this process by default.
+        order (``harness regress`` draws them on its workers, each as soon as its runs
+        have flown); in this process by default.
 
     Returns
     -------
@@ -122,15 +123,37 @@ def render_suite_report(summary: Mapping[str, Any], base_dir: Path,
     body += _claims_section(summary.get("claims", []), suite.get("findings") or "")
     body += _baseline_section(summary.get("baseline"))
     body.append("<h2 id='figures'>Figures</h2>")
-    figure_groups: dict[str, list[Mapping[str, Any]]] = {}
-    for run in single:
-        figure_groups.setdefault(run.get("group") or run["id"], []).append(run)
-    jobs = [(name, members, base_dir, svg_dir) for name, members in figure_groups.items()]
+    jobs = figure_jobs(single, base_dir, svg_dir)
     for fragments in (map_groups or _in_process)(group_figures, jobs):
         body += fragments
     body += _analysis_sections(runs, base_dir)
     body += _errors_section(runs)
     return page(title, body)
+
+
+def figure_jobs(runs: Sequence[Mapping[str, Any]], base_dir: Path,
+                svg_dir: Path | None = None) -> list[FigureJob]:
+    """The report's figure groups: the single runs of each group (a run without a group
+    alone), in the order of their first run.
+
+    Parameters
+    ----------
+    runs : sequence of mapping
+        Single runs' records (entries of ``summary.json``'s ``runs``), in the suite's order.
+    base_dir : Path
+        The folder run ``out_dir`` entries are relative to.
+    svg_dir : Path, optional
+        Folder to write each figure as SVG too.
+
+    Returns
+    -------
+    list of FigureJob
+        One per group, for :func:`harness.report.groups.group_figures`.
+    """
+    groups: dict[str, list[Mapping[str, Any]]] = {}
+    for run in runs:
+        groups.setdefault(run.get("group") or run["id"], []).append(run)
+    return [(name, members, base_dir, svg_dir) for name, members in groups.items()]
 
 
 #: How a report's groups are drawn: ``(group_figures, jobs) -> [html of each job]``.
@@ -150,8 +173,9 @@ def write_suite_report(summary: Mapping[str, Any], out_dir: Path, *, svg: bool =
                        map_groups: MapGroups | None = None) -> Path:
     """Write ``out_dir/report.html`` from a suite summary and return its path.
 
-    Written atomically (temp file, then rename). SVG files of an earlier report in
-    ``out_dir/figures`` are removed first, so the folder holds this report's only.
+    Written atomically (temp file, then rename). SVG files in ``out_dir/figures`` that the
+    report does not link to (an earlier report's) are removed, so the folder holds this
+    report's only (its figures may have been drawn before, while the suite's runs flew).
 
     Parameters
     ----------
@@ -173,7 +197,8 @@ def write_suite_report(summary: Mapping[str, Any], out_dir: Path, *, svg: bool =
     """
     path = Path(out_dir) / "report.html"
     svg_dir = Path(out_dir) / SVG_FOLDER
-    for old in svg_dir.glob("run-*.svg") if svg_dir.is_dir() else ():
-        old.unlink()
     text = render_suite_report(summary, Path(out_dir), svg_dir if svg else None, map_groups)
+    for old in svg_dir.glob("run-*.svg") if svg_dir.is_dir() else ():
+        if f"'{SVG_FOLDER}/{old.name}'" not in text:  # each figure's link, groups.py
+            old.unlink()
     return atomic_write(path, text)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -261,3 +262,28 @@ def test_passing_seeded_runs_keep_a_trace_and_the_others_every_frame(tmp_path: P
                    if k not in ("telemetry", "wall_time_s", "realtime_factor")}
         assert trimmed == {k: v for k, v in run["metrics"].items()
                            if k not in ("wall_time_s", "realtime_factor")}
+
+
+@pytest.mark.slow
+def test_the_reports_figures_are_drawn_while_the_runs_fly(tmp_path: Path) -> None:
+    from harness.batch.baseline import DEFAULT_TOLERANCES
+    from harness.batch.executors import Pool, run_specs
+    from harness.batch.regress import FlownRuns, _spec
+    from harness.batch.suite import resolve_suite
+    from harness.report.suite import figure_jobs
+
+    suite = resolve_suite(str(write_suite(tmp_path, extra="  - card: nominal\n    id: alone")),
+                          None)
+    out = tmp_path / "out"
+    with Pool(workers=2) as pool:
+        flown = FlownRuns(pool, suite, out, None, DEFAULT_TOLERANCES)
+        run_specs([_spec(r, out, False) for r in suite.runs], pool, on_outcome=flown.add,
+                  progress=False)
+
+        def not_here(job: Any) -> list[str]:
+            raise AssertionError(f"{job[0]} is drawn after the runs")
+
+        jobs = figure_jobs(flown.records(), out)
+        figures = flown.map_groups(not_here, jobs)
+    assert [job[0] for job in jobs] == ["nominal", "alone"]
+    assert [sum(f.startswith("<img") for f in group) for group in figures] == [4, 4]

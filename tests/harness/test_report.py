@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import shutil
 from html.parser import HTMLParser
 from pathlib import Path
@@ -26,7 +27,7 @@ from harness.analysis.margins_store import MARGINS_FILE, load_histories, save_hi
 from harness.analysis.stats import rate_text
 from harness.core.record import RUN_PLOT_FILES, TELEMETRY_FILE, read_telemetry
 from harness.properties import AXES
-from harness.report.groups import error_limits, surface_limits_deg
+from harness.report.groups import error_limits, group_figures, surface_limits_deg
 from harness.report.html import fmt
 from harness.report.plots import write_run_plots
 from harness.report.sections import (
@@ -41,7 +42,12 @@ from harness.report.sections import (
     envelope_note,
     related_section,
 )
-from harness.report.suite import render_suite_report, write_suite_report
+from harness.report.suite import (
+    SVG_FOLDER,
+    figure_jobs,
+    render_suite_report,
+    write_suite_report,
+)
 from harness.report.summary import SummaryError
 from harness.verdict.metrics import paper_claim, run_row_values
 
@@ -407,3 +413,24 @@ def test_the_report_renders_in_headless_chromium_with_every_section_and_image(
     opened = chromium.open(bad)
     assert opened.broken_images == ["broken"] and opened.ids == ["x"]
     assert any("undefinedFunction" in line for line in opened.console)
+
+
+def test_the_svg_folder_holds_the_figures_the_report_links_to(tmp_path: Path,
+                                                                summary: dict[str, Any]) -> None:
+    # a suite draws its report's figures (and writes their SVGs) while its runs fly, before
+    # the report is written: what the report removes is what it does not link to
+    folder = tmp_path / "suite"
+    shutil.copytree(RESULTS, folder)
+    nominal = copy.deepcopy(summary)
+    nominal["runs"] = [r for r in nominal["runs"] if (r.get("group") or r["id"]) == "nominal"]
+    figures = folder / SVG_FOLDER
+    figures.mkdir()
+    (figures / "run-an-earlier-group-1.svg").write_text("<svg/>", encoding="utf-8")
+    drawn = [group_figures(job) for job in figure_jobs(nominal["runs"], folder, figures)]
+    html = write_suite_report(nominal, folder, svg=True,
+                              map_groups=lambda draw, jobs: drawn).read_text(encoding="utf-8")
+    linked = sorted(re.findall(rf"href='{SVG_FOLDER}/(run-[^']+\.svg)'", html))
+    assert linked == [f"run-nominal-{k}.svg" for k in (1, 2, 3, 4)]
+    assert sorted(p.name for p in figures.iterdir()) == linked
+    write_suite_report(nominal, folder)  # without --svg: none
+    assert list(figures.iterdir()) == []
