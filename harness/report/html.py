@@ -23,6 +23,10 @@ RATE_LETTER = {"roll": "p", "pitch": "q", "yaw": "r"}
 #: records are thinned for the figures only (:func:`envelope`).
 MAX_PLOT_POINTS = 2000
 FIGURE_DPI = 80
+#: zlib level of the report's PNGs: 1 encodes faster than PIL's default 6 (the same pixels;
+#: the paper suite's 40 figures: 3.3 s against 5.2 s on a shared 2-core machine, 4.7 MB
+#: against 4.4 MB), as a run's plots (:data:`harness.report.plots.RUN_PLOT_PNG_COMPRESSION`).
+PNG_COMPRESSION = 1
 
 STYLE = """
 body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:1.5em;
@@ -181,7 +185,7 @@ def png_img(fig: Figure, alt: str) -> str:
     str
     """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=FIGURE_DPI)
+    fig.savefig(buf, format="png", dpi=FIGURE_DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
     data = base64.b64encode(buf.getvalue()).decode("ascii")
     return f"<img alt='{esc(alt)}' src='data:image/png;base64,{data}'/>"
 
