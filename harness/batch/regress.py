@@ -290,8 +290,9 @@ class FlownRuns:
     :func:`harness.batch.executors.run_specs`), it makes the run's record and, once the last
     run of a figure group (:func:`harness.report.suite.figure_jobs`) has ended, sends the
     group's figures to the pool, where they are drawn between runs: the report then only
-    collects them (:meth:`map_groups`), and the workers are not left idle at the end of the
-    runs nor between the runs and the figures. A group whose task fails is drawn again
+    collects them (:meth:`map_groups`) and does not wait for the last run to start drawing
+    (the same work; a processor left idle between the runs and the figures, or at the end of
+    the figures, is what it saves, docs/speed.md). A group whose task fails is drawn again
     here, so its error is the one drawing it in this process gives; a group not drawn yet
     is drawn on the pool then. A worker that dies drawing (a crash in native code) breaks
     the pool as a run's death does: the runs in flight are flown again one at a time to
@@ -584,8 +585,8 @@ def _run_locked(suite: Suite, out_dir: Path, baseline: Mapping[str, Any] | None,
     with pool:
         remove_stale_runs(out_dir, specs)
         executor_text = pool.description
-        flown = FlownRuns(pool, suite, out_dir, out_dir / SVG_FOLDER if svg else None,
-                                     tolerances)
+        svg_dir = out_dir / SVG_FOLDER if svg else None
+        flown = FlownRuns(pool, suite, out_dir, svg_dir, tolerances)
         run_specs(specs, pool, on_outcome=flown.add, label=f"suite {suite.name}",
                   progress=progress)
         wall_time_s = time.perf_counter() - start
