@@ -667,15 +667,16 @@ def main(args: argparse.Namespace) -> int:
     """Run ``harness run`` with the parsed ``args``: exit 0 PASS, 1 FAIL, ABORTED or a crash
     in judging (ERROR, the flight kept), 2 bad input, 4 UNCHECKED, 5 a host error (ERROR),
     130 interrupted (ERROR)."""
-    path, card = load_named_card(args.card, args.overrides)  # CardError: one line, exit 2
-    check_out_dir(args.out, "--out")
-    # the plots' figures are made on the second processor while the card flies
-    with RunPlotter.start() if not args.no_plots else nullcontext() as plotter, \
-            FolderLock(args.out, "harness run"):
-        result = run_card(
-            card, seed=args.seed, out_dir=args.out, progress=not args.quiet,
-            plots=not args.no_plots, card_dir=Path(path).parent, plotter=plotter,
-        )
+    # the plots' figures are made on the second processor while the card is read and flown
+    # (a card refused ends the plotter, which has written nothing)
+    with RunPlotter.start() if not args.no_plots else nullcontext() as plotter:
+        path, card = load_named_card(args.card, args.overrides)  # CardError: one line, exit 2
+        check_out_dir(args.out, "--out")
+        with FolderLock(args.out, "harness run"):
+            result = run_card(
+                card, seed=args.seed, out_dir=args.out, progress=not args.quiet,
+                plots=not args.no_plots, card_dir=Path(path).parent, plotter=plotter,
+            )
     if not args.quiet:
         _print_summary(result)
     if result.metrics.get("error") == INTERRUPTED:

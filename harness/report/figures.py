@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pyarrow.parquet as pq
 from matplotlib.figure import Figure
+from PIL import Image
 
 from harness.core.record import TELEMETRY_FILE
 from harness.properties import AXES, SURFACES
@@ -405,14 +406,32 @@ def _excursions(runs: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
             for e in (((r.get("metrics") or {}).get("envelope") or {}).get("excursions") or [])]
 
 
+#: Major ticks made ahead on the time axis and on the value axis of each axes of a run's
+#: figure (:func:`ready_figures`): the time axis of a card of 5 to 300 s draws 7 to 11 (9
+#: for 60 s), a value axis of ``paper_stab_lock``'s figures 4 to 8. A draw makes any more it
+#: needs; one made ahead and not needed is not drawn.
+TICKS_AHEAD = (9, 5)
+
+
 def ready_figures() -> None:
-    """Make every kind of figure of a run, with its axes, empty.
+    """Make every kind of figure of a run, with its axes and their ticks, empty.
 
     A process that draws a run's plots later (:class:`harness.report.plots.RunPlotter`,
     while the run flies) makes them here first, and the figure functions then reuse them (a
-    reused figure draws what a new one draws, tested). They are not drawn empty: that would
-    make their ticks and load their fonts ahead too, for about 0.3 s more CPU (measured with
-    ``time.process_time``), which a machine with no idle processor pays in full.
+    reused figure draws what a new one draws, tested). Each axis is given the ticks a draw
+    would otherwise make first (:data:`TICKS_AHEAD`, and its one minor tick), and the PNG
+    writer's image plugins are loaded (``PIL.Image.preinit``, else loaded by the first
+    save of each process): making the ticks was about a quarter of the time the four plots
+    of ``paper_stab_lock`` took to draw and save. The figures are not drawn empty: that
+    would make their tick labels and load their fonts ahead too, for about 0.3 s more CPU
+    (measured with ``time.process_time``), which a machine with no idle processor pays in
+    full.
     """
+    Image.preinit()
+    major_x, major_y = TICKS_AHEAD
     for kind in _SHAPES:
-        _blank_figure(kind)
+        _, axes = _blank_figure(kind)
+        for ax in axes.flat:
+            for axis, major in ((ax.xaxis, major_x), (ax.yaxis, major_y)):
+                axis.get_major_ticks(major)
+                axis.get_minor_ticks(1)
