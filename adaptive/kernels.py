@@ -59,7 +59,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import config, njit, types
-from numba.core.caching import CacheImpl, _CacheLocator
+from numba.core.caching import CacheImpl, FunctionCache, _CacheLocator
+from numba.core.runtime import nrt
 from numpy.lib.stride_tricks import as_strided
 
 #: Environment variable naming the folder of the compiled law's cache.
@@ -139,10 +140,55 @@ def _use_cache() -> bool:
 _CACHED = _use_cache()
 
 
+class _LoadingCache(FunctionCache):
+    """numba's cache of one of this file's functions (what ``njit(cache=True)`` makes),
+    whose load does not first set numba's compiler up.
+
+    numba's own load (``FunctionCache.load_overload``) refreshes the target context first:
+    it imports and installs every typing and lowering registry of the compiler, about 0.3 s
+    of CPU in a process's first call of a cached function, most of it (the first
+    ``build_law`` of ``paper_stab_lock``: 0.30 to 0.40 s, against 0.06 to 0.09 s so, by
+    ``time.process_time``). The functions here are machine code compiled in nopython mode
+    without ``parallel``, with no object-mode block and no ufunc: running one needs numba's
+    runtime (NRT, initialized here) and the symbols numba registers when it makes the
+    target context, not the compiler's registries. numba refreshes the context before it
+    compiles anything (``numba.core.compiler.CompilerBase``), so a cache miss compiles as
+    before.
+    """
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        """The cached compile result of ``sig``, or None (numba's ``Cache`` protocol).
+
+        Parameters
+        ----------
+        sig : numba signature
+            The argument types.
+        target_context : numba.core.base.BaseContext
+            The dispatcher's target context.
+
+        Returns
+        -------
+        numba.core.compiler.CompileResult or None
+        """
+        nrt.rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+        return None  # the guard swallowed a spurious I/O error: compiled instead
+
+
+def _cached(dispatcher: Any) -> Any:
+    """``dispatcher`` cached on disk by :class:`_LoadingCache` (``njit``'s ``cache=True``,
+    whose ``enable_caching`` makes a ``FunctionCache``); with ``NUMBA_DISABLE_JIT=1`` the
+    plain function, as ``njit`` gives it."""
+    if not config.DISABLE_JIT:
+        dispatcher._cache = _LoadingCache(dispatcher.py_func)
+    return dispatcher
+
+
 def jit(func: Callable[..., Any]) -> Callable[..., Any]:
     """How every function here is compiled: cached in :func:`cache_folder` when it can be
-    written, else compiled in every process; division by zero gives inf or NaN as in numpy
-    (no Python exception checks in the compiled code).
+    written (loaded by :class:`_LoadingCache`), else compiled in every process; division by
+    zero gives inf or NaN as in numpy (no Python exception checks in the compiled code).
 
     Parameters
     ----------
@@ -157,7 +203,7 @@ def jit(func: Callable[..., Any]) -> Callable[..., Any]:
     if not _CACHED:
         return njit(error_model="numpy")(func)
     try:
-        return njit(cache=True, error_model="numpy")(func)
+        return _cached(njit(error_model="numpy")(func))
     except RuntimeError:  # numba: "cannot cache function ...: no locator available"
         return njit(error_model="numpy")(func)
 
@@ -179,7 +225,7 @@ def jit_inlined(func: Callable[..., Any]) -> Callable[..., Any]:
     """
     if not _CACHED:
         return njit(error_model="numpy", inline="always")(func)
-    return njit(cache=True, error_model="numpy", inline="always")(func)
+    return _cached(njit(error_model="numpy", inline="always")(func))
 
 # --- reference models (adaptive.reference) ---------------------------------------------------
 # state: (2, 3) float, rates (row 0) and model accelerations (row 1; roll's is unused);

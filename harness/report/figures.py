@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -413,7 +413,7 @@ def _excursions(runs: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
 TICKS_AHEAD = (9, 5)
 
 
-def ready_figures() -> None:
+def ready_figures(wanted: Callable[[], bool] = lambda: False) -> None:
     """Make every kind of figure of a run, with its axes and their ticks, empty.
 
     A process that draws a run's plots later (:class:`harness.report.plots.RunPlotter`,
@@ -426,12 +426,21 @@ def ready_figures() -> None:
     would make their tick labels and load their fonts ahead too, for about 0.3 s more CPU
     (measured with ``time.process_time``), which a machine with no idle processor pays in
     full.
+
+    Parameters
+    ----------
+    wanted : callable, optional
+        ``wanted()`` is true once the plots are wanted: the ticks not made by then are left
+        to the draw (made ahead only while nothing waits for them).
     """
     Image.preinit()
-    major_x, major_y = TICKS_AHEAD
     for kind in _SHAPES:
-        _, axes = _blank_figure(kind)
+        _blank_figure(kind)
+    major_x, major_y = TICKS_AHEAD
+    for _, axes in _FIGURES.values():
         for ax in axes.flat:
+            if wanted():
+                return
             for axis, major in ((ax.xaxis, major_x), (ax.yaxis, major_y)):
                 axis.get_major_ticks(major)
                 axis.get_minor_ticks(1)

@@ -11,6 +11,7 @@ import functools
 import math
 import os
 import pickle
+import select
 import signal
 import threading
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -243,9 +244,10 @@ def _draw_in_child(draw: Mapping[str, Callable[[], Figure]],
 class RunPlotter:
     """A forked process that readies a run's plots while the run flies, then draws them.
 
-    :meth:`start` forks it before the flight: it imports matplotlib and makes the four
-    figures with their axes (:func:`harness.report.figures.ready_figures`) on the second
-    processor while this process flies.
+    :meth:`start` forks it before the card is read and flown: it imports matplotlib and
+    makes the four figures with their axes and ticks
+    (:func:`harness.report.figures.ready_figures`) on the second processor while this
+    process reads and flies the card (the ticks only until the run's data comes).
     :func:`write_run_plots` sends it the run's data (:meth:`draw`); it forks once more and
     the two processes draw two figures each, from the figures made ready. What it does not
     deliver this process draws. Without ``fork``, a second processor, or with another thread
@@ -338,7 +340,7 @@ def _plotter_main(read_fd: int) -> int:
     # start-up time: matplotlib only in the process that plots
     from harness.report.figures import ready_figures  # noqa: PLC0415
 
-    ready_figures()
+    ready_figures(wanted=lambda: bool(select.select([read_fd], [], [], 0.0)[0]))
     with os.fdopen(read_fd, "rb") as pipe:
         try:
             job = pickle.load(pipe)  # noqa: S301 - from the parent process, through a pipe

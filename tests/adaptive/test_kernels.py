@@ -114,7 +114,8 @@ if checkout:  # the package from that folder, not the installed one
     spec.loader.exec_module(sys.modules["adaptive"])
 from adaptive import kernels
 print(kernels.first_order_accel(1.0, 0.5, 2.0), type(kernels.first_order_accel._cache).__name__,
-      sum(kernels.first_order_accel.stats.cache_hits.values()), kernels.__file__)
+      sum(kernels.first_order_accel.stats.cache_hits.values()), kernels.__file__,
+      "numba.cpython.unicode" in sys.modules)  # a registry of numba's compiler, loaded?
 """
 
 
@@ -140,7 +141,7 @@ def test_a_second_checkout_of_the_same_version_loads_what_the_first_compiled(
     cache = tmp_path / "cache"
     first = _call(cache)
     assert first.returncode == 0, first.stderr
-    assert first.stdout.split()[1:3] == ["FunctionCache", "0"]  # compiled, and cached
+    assert first.stdout.split()[1:3] == ["_LoadingCache", "0"]  # compiled, and cached
     (folder,) = cache.iterdir()
     assert folder.name.startswith("kernels-") and list(folder.glob("*first_order_accel*.nbi"))
     # the same source in another folder (another checkout), copied now: a newer file
@@ -149,9 +150,10 @@ def test_a_second_checkout_of_the_same_version_loads_what_the_first_compiled(
                     ignore=shutil.ignore_patterns("__pycache__"))
     second = _call(cache, CHECKOUT=str(checkout))
     assert second.returncode == 0, second.stderr
-    result, kind, hits, source = second.stdout.split()
+    result, kind, hits, source, registries = second.stdout.split()
     assert source.startswith(str(checkout))
-    assert (result, kind, hits) == ("2.0", "FunctionCache", "1")  # loaded, not compiled
+    assert (result, kind, hits) == ("2.0", "_LoadingCache", "1")  # loaded, not compiled
+    assert registries == "False"  # loaded without setting numba's compiler up
 
 
 #: Flies 0.2 s of the conftest plant in each mode of the paper's law, with the allocation in
