@@ -33,7 +33,9 @@ computed, the ``hold`` vector clipped to the bounds.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -41,6 +43,50 @@ from adaptive import kernels
 from adaptive.config import ACTIVE_SET
 
 _QP_OK_FLAGS = (1, 2)  # daqp: optimal, soft-optimal
+
+
+class SolverChoices(Sequence[str]):
+    """The values a law's ``qp_solver`` parameter may take: its default and every solver
+    qpsolvers finds, sorted; found the first time they are listed.
+
+    qpsolvers imports each solver package it knows of, and ``scipy.sparse`` with its
+    ``scipy.linalg``, to find them (about 0.3 s of CPU with a fresh scipy): a law's module
+    would pay that at import for a list read only when a card or a ground station names a
+    solver other than the default (:meth:`__contains__` knows the default without it).
+
+    Parameters
+    ----------
+    default : str
+        The law's default solver, always one of the choices.
+    """
+
+    def __init__(self, default: str) -> None:
+        self.default = default
+
+    @functools.cached_property
+    def _names(self) -> tuple[str, ...]:
+        # start-up time: qpsolvers loads every solver it finds; only to list them
+        import qpsolvers  # noqa: PLC0415
+
+        return tuple(sorted({self.default, *qpsolvers.available_solvers}))
+
+    def __getitem__(self, index: int) -> str:  # type: ignore[override]
+        return self._names[index]
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __contains__(self, value: object) -> bool:
+        return value == self.default or value in self._names
+
+    def __bool__(self) -> bool:
+        return True
+
+    def __repr__(self) -> str:
+        return repr(self._names)
 _AT_BOUND_TOL_RAD = 1e-7
 
 

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from adaptive.allocation import Allocator, frame_bounds
+from adaptive.allocation import Allocator, SolverChoices, frame_bounds
 from adaptive.controller import ControllerConfig
 from adaptive.inversion import Inversion
 from adaptive.law import LawOutput, Parameter, Signal, check_parameters
@@ -148,13 +148,6 @@ class INDIConfig:
     qp_solver: str = _PAPER.qp_solver
 
 
-def _qp_solvers(default: str) -> tuple[str, ...]:
-    # start-up time: qpsolvers loads every solver it finds; only to list them
-    import qpsolvers  # noqa: PLC0415
-
-    return tuple(sorted({default, *qpsolvers.available_solvers}))
-
-
 def _positive(name: str, default: Any, maximum: float, description: str) -> Parameter:
     return Parameter(name, default, 0.0, maximum, description, open_minimum=True)
 
@@ -184,7 +177,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     _positive("effort_weights", _DEFAULTS.effort_weights, 1e6,
               "per-surface allocation effort weights (controlled-surface order)"),
     Parameter("qp_solver", _DEFAULTS.qp_solver, description="QP solver of the allocation",
-              choices=_qp_solvers(_DEFAULTS.qp_solver)),
+              choices=SolverChoices(_DEFAULTS.qp_solver)),
 )  # fmt: skip
 
 #: The internals the INDI law reports every frame, in LawOutput.internals order.

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -93,8 +93,10 @@ class Parameter:
         What it sets, with its unit.
     integer : bool
         Whole numbers only.
-    choices : tuple of str
-        For a named setting (such as a mode), the allowed values; empty otherwise.
+    choices : sequence of str
+        For a named setting (such as a mode), the allowed values (a tuple, or a sequence
+        that finds them when first listed, :class:`adaptive.allocation.SolverChoices`);
+        empty otherwise.
     """
 
     name: str
@@ -104,7 +106,7 @@ class Parameter:
     description: str = ""
     open_minimum: bool = False
     integer: bool = False
-    choices: tuple[str, ...] = ()
+    choices: Sequence[str] = ()
 
     @property
     def size(self) -> int:

@@ -14,6 +14,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from adaptive.allocation import SolverChoices
 from adaptive.controller import MODES, Controller, ControllerConfig, validate_config
 from adaptive.law import (
     LawOutput,
@@ -68,19 +69,12 @@ _DESCRIPTIONS: dict[str, str] = {
 _NOT_PARAMETERS = ("dt_s", "onboard_scales")
 
 
-def _qp_solvers(default: str) -> tuple[str, ...]:
-    # start-up time: qpsolvers loads every solver it finds; only to list them
-    import qpsolvers  # noqa: PLC0415
-
-    return tuple(sorted({default, *qpsolvers.available_solvers}))
-
-
 def _declare(name: str, default: Any) -> Parameter:
     text = _DESCRIPTIONS[name]
     if name == "mode":
         return Parameter(name, default, description=text, choices=MODES)
     if name == "qp_solver":
-        return Parameter(name, default, description=text, choices=_qp_solvers(default))
+        return Parameter(name, default, description=text, choices=SolverChoices(default))
     if isinstance(default, bool):
         return Parameter(name, default, description=text)
     if name == "max_nodes":

@@ -19,10 +19,19 @@ integration).
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import json
+import os
+import platform
+import tempfile
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
-import scipy.linalg
+import scipy
+from numpy._core._multiarray_umath import __cpu_features__
 
 from adaptive import kernels
 
@@ -48,6 +57,9 @@ def error_dynamics_matrix(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
 def lyapunov_matrix(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
     """P solving ``A^T P + P A = -I`` for the error matrix of :func:`error_dynamics_matrix`.
 
+    Solved by ``scipy.linalg.solve_continuous_lyapunov`` once per pair of gains, and kept
+    in the per-user cache (:func:`solved_lyapunov`).
+
     Parameters
     ----------
     kp_1ps : float
@@ -68,9 +80,106 @@ def lyapunov_matrix(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
     """
     if not (kp_1ps > 0.0 and ki_1ps2 > 0.0):
         raise ValueError(f"PI gains must be positive (A Hurwitz), got Kp={kp_1ps}, Ki={ki_1ps2}")
+    return np.array(solved_lyapunov(float(kp_1ps), float(ki_1ps2))).reshape(2, 2)
+
+
+def _solve_lyapunov(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
+    """scipy's solution of ``A^T P + P A = -I``, symmetrized."""
+    # start-up time: scipy.linalg (a quarter of a second of imports) only for gains whose
+    # solution the cache does not hold
+    import scipy.linalg  # noqa: PLC0415
+
     a = error_dynamics_matrix(kp_1ps, ki_1ps2)
     p = scipy.linalg.solve_continuous_lyapunov(a.T, -np.eye(2))
     return 0.5 * (p + p.T)
+
+
+def _processor() -> list[str]:
+    """The processor: its model name (Linux's ``/proc/cpuinfo``, else ``platform``) and the
+    SIMD features numpy found on it."""
+    name = platform.processor()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as info:
+            name = next((line.split(":", 1)[1].strip() for line in info
+                         if line.startswith("model name")), name)
+    except OSError:
+        pass
+    return [platform.machine(), name, *sorted(f for f, on in __cpu_features__.items() if on)]
+
+
+#: Hash of this file's content (the equation and how it is solved): the name of the file
+#: its solutions are kept in.
+_SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16]
+#: What else a kept solution depends on: scipy's and numpy's versions (their LAPACK and
+#: BLAS) and the processor (OpenBLAS picks its code per processor, which can change the
+#: last bits).
+_SOLVED_WITH = json.dumps([scipy.__version__, np.__version__, *_processor()])
+
+
+@functools.cache
+def solved_lyapunov(kp_1ps: float, ki_1ps2: float) -> tuple[float, float, float, float]:
+    """The entries of :func:`lyapunov_matrix` for positive gains, row by row: scipy's
+    solution, bit for bit, solved once for each pair of gains, per user and
+    :data:`_SOLVED_WITH`.
+
+    A process that finds the solution in the per-user cache (a file beside the compiled
+    law's, :func:`adaptive.kernels.cache_folder`) does not import ``scipy.linalg`` (about
+    0.25 s of CPU); one that does not solves it and adds it there. Without a writable cache
+    folder it solves in every process.
+
+    Parameters
+    ----------
+    kp_1ps : float
+        Proportional gain (1/s), positive.
+    ki_1ps2 : float
+        Integral gain (1/s^2), positive.
+
+    Returns
+    -------
+    tuple of 4 float
+    """
+    path = kernels.cache_folder().parent / f"lyapunov-{_SOURCE_HASH}.json"
+    key = f"{kp_1ps.hex()} {ki_1ps2.hex()}"
+    kept = _read_solutions(path) if kernels.cache_writable() else {}
+    entries = kept.get(key)
+    if isinstance(entries, list) and len(entries) == 4:
+        try:
+            return tuple(float.fromhex(x) for x in entries)  # type: ignore[return-value]
+        except (TypeError, ValueError):
+            pass  # not what this module writes: solved again, and replaced
+    solved = tuple(float(x) for x in _solve_lyapunov(kp_1ps, ki_1ps2).ravel())
+    if kernels.cache_writable():
+        _write_solutions(path, {**kept, key: [x.hex() for x in solved]})
+    return solved  # type: ignore[return-value]
+
+
+def _read_solutions(path: Path) -> dict[str, Any]:
+    """The solutions kept in ``path`` for :data:`_SOLVED_WITH` (none when the file is absent,
+    unreadable, or was written with anything else)."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(data, dict) or data.get("solved_with") != _SOLVED_WITH:
+        return {}
+    solved = data.get("solved")
+    return solved if isinstance(solved, dict) else {}
+
+
+def _write_solutions(path: Path, solved: dict[str, Any]) -> None:
+    """Replace ``path`` with ``solved`` in one step (a reader sees the old or the new file);
+    a file that cannot be written is left (the next process solves again)."""
+    text = json.dumps({"solved_with": _SOLVED_WITH, "solved": solved}, sort_keys=True)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".lyapunov-", suffix=".tmp")
+    except OSError:
+        return
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as out:
+            out.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        Path(tmp).unlink(missing_ok=True)
 
 
 class PIChannels:

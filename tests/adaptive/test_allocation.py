@@ -231,3 +231,24 @@ def test_compiled_solver_degenerate_problems() -> None:
     assert kernels.box_qp(-h, f, -np.ones(n), np.ones(n), out, state, work) == kernels.QP_FAILED
     assert kernels.box_qp(h, 0.5 * f, -np.ones(n), np.ones(n), out, state, work) == 0
     np.testing.assert_allclose(out, -0.5 * f)  # the unconstrained minimiser, inside the bounds
+
+
+def test_the_laws_list_their_qp_solvers_without_importing_qpsolvers_until_asked() -> None:
+    import subprocess
+    import sys
+
+    script = """
+import sys
+from adaptive import indi, paper_law
+laws = [{p.name: p for p in module.PARAMETERS}["qp_solver"] for module in (paper_law, indi)]
+loaded = ["qpsolvers" in sys.modules]
+loaded.append(all(p.check(p.default) == p.default for p in laws))  # the default, unlisted
+loaded.append("qpsolvers" in sys.modules)
+import qpsolvers
+print(loaded, [list(p.choices) == sorted({p.default, *qpsolvers.available_solvers})
+               for p in laws])
+"""
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split("] [") == ["[False, True, False", "True, True]\n"]

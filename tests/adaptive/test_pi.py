@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -46,3 +52,41 @@ def test_integrator_clamp_and_conditional_integration() -> None:
     # demand -Ki * integral) is not integrated, a positive one (backing off) is
     pi.advance((-0.5, 0.5, -0.5), (2.0, 2.0, 0.0), 0.01)
     assert pi.integral_rad == pytest.approx([0.0, 0.005, -0.005])
+
+
+#: Prints the Lyapunov matrix of Kp = 6, Ki = 9 (hex, row by row) and whether scipy.linalg
+#: was imported to solve it.
+_SOLVE = """
+import sys
+from adaptive.pi import lyapunov_matrix
+p = lyapunov_matrix(6.0, 9.0)
+print(" ".join(float(x).hex() for x in p.ravel()), "scipy.linalg" in sys.modules)
+"""
+
+
+def _solve(cache_dir: Path) -> list[str]:
+    proc = subprocess.run([sys.executable, "-c", _SOLVE], capture_output=True, text=True,
+                          timeout=300, env={**os.environ, "NF15B_HARNESS_CACHE_DIR":
+                                            str(cache_dir)})
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.split()
+
+
+def test_a_solution_kept_in_the_cache_is_scipys_and_spares_its_import(tmp_path: Path) -> None:
+    import scipy.linalg
+
+    a = error_dynamics_matrix(6.0, 9.0)
+    p = scipy.linalg.solve_continuous_lyapunov(a.T, -np.eye(2))
+    scipys = [float(x).hex() for x in (0.5 * (p + p.T)).ravel()]
+    first = _solve(tmp_path / "cache")  # solved, and kept
+    assert first == [*scipys, "True"]
+    (kept,) = (tmp_path / "cache").glob("lyapunov-*.json")
+    assert _solve(tmp_path / "cache") == [*scipys, "False"]  # found: no scipy.linalg
+    data = json.loads(kept.read_text(encoding="utf-8"))
+    data["solved_with"] = data["solved_with"].replace(np.__version__, "0.0")  # another numpy
+    kept.write_text(json.dumps(data), encoding="utf-8")
+    assert _solve(tmp_path / "cache") == [*scipys, "True"]  # not used: solved again
+    assert _solve(tmp_path / "cache") == [*scipys, "False"]  # and replaced
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    assert _solve(blocker / "cache") == [*scipys, "True"]  # no cache: solved in the process
