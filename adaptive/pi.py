@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 import scipy
-from numpy._core._multiarray_umath import __cpu_features__
 
 from adaptive import kernels
 
@@ -94,17 +93,26 @@ def _solve_lyapunov(kp_1ps: float, ki_1ps2: float) -> np.ndarray:
     return 0.5 * (p + p.T)
 
 
+#: The lines of Linux's ``/proc/cpuinfo`` that name a processor's model and features (x86
+#: and Arm).
+_CPUINFO_KEYS = ("model name", "flags", "CPU implementer", "CPU part", "Features")
+
+
 def _processor() -> list[str]:
-    """The processor: its model name (Linux's ``/proc/cpuinfo``, else ``platform``) and the
-    SIMD features numpy found on it."""
-    name = platform.processor()
+    """The processor: its architecture, ``platform.processor()`` and the model and feature
+    lines of the first processor of Linux's ``/proc/cpuinfo`` (none elsewhere)."""
+    found = dict.fromkeys(_CPUINFO_KEYS, "")
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as info:
-            name = next((line.split(":", 1)[1].strip() for line in info
-                         if line.startswith("model name")), name)
+            for line in info:
+                if not line.strip():  # the end of the first processor's block
+                    break
+                name, _, value = line.partition(":")
+                if name.strip() in found:
+                    found[name.strip()] = value.strip()
     except OSError:
         pass
-    return [platform.machine(), name, *sorted(f for f, on in __cpu_features__.items() if on)]
+    return [platform.machine(), platform.processor(), *found.values()]
 
 
 #: Hash of this file's content (the equation and how it is solved): the name of the file
