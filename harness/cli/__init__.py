@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import gc
 import importlib
 import os
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from harness import __version__
@@ -157,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         extra = f" (did you mean '{hint[0]}'?)" if hint else f" (commands: {', '.join(COMMANDS)})"
         print(f"harness: error: unknown command '{one_line(word, 60)}'{extra}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    parser = build_parser(word)
+    parser = _import_quietly(build_parser, word)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, or argparse's one-line error
@@ -186,6 +188,31 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"harness {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def _import_quietly(build: Callable[[str | None], argparse.ArgumentParser],
+                    word: str | None) -> argparse.ArgumentParser:
+    """``build(word)``, which imports the command's module: when this process has not
+    imported it yet, with Python's cyclic garbage collector off, and what the import made
+    then left out of later collections (``gc.freeze``).
+
+    Importing the command's modules makes hundreds of thousands of objects and almost no
+    garbage: the collections they set off, full ones among them, were 0.14 to 0.23 s of the
+    parent's CPU in ``harness run paper_stab_lock`` (``gc.callbacks``), and every full
+    collection after them would walk those objects again (and, in a forked process, copy
+    the memory it touches). The collector is on again for the command itself. A process
+    that runs commands one after another (the tests) freezes once: after the first import,
+    nothing is left out of its collections.
+    """
+    module = COMMANDS[word].module if word in COMMANDS else None
+    if module is None or module in sys.modules:
+        return build(word)
+    gc.disable()
+    try:
+        return build(word)
+    finally:
+        gc.freeze()
+        gc.enable()
 
 
 def _os_error(command: str, exc: OSError) -> int:

@@ -8,6 +8,7 @@ the telemetry.
 from __future__ import annotations
 
 import functools
+import gc
 import math
 import os
 import pickle
@@ -337,10 +338,15 @@ class RunPlotter:
 def _plotter_main(read_fd: int) -> int:
     """The plotter process: ready the figures, wait for a run's plots, draw them (half in a
     child of its own); 0 when every file was written."""
-    # start-up time: matplotlib only in the process that plots
-    from harness.report.figures import ready_figures  # noqa: PLC0415
+    gc.disable()  # matplotlib's imports and the empty figures: no garbage, as the CLI's
+    try:          # imports (harness.cli), and left out of later collections
+        # start-up time: matplotlib only in the process that plots
+        from harness.report.figures import ready_figures  # noqa: PLC0415
 
-    ready_figures(wanted=lambda: bool(select.select([read_fd], [], [], 0.0)[0]))
+        ready_figures(wanted=lambda: bool(select.select([read_fd], [], [], 0.0)[0]))
+    finally:
+        gc.freeze()
+        gc.enable()
     with os.fdopen(read_fd, "rb") as pipe:
         try:
             job = pickle.load(pipe)  # noqa: S301 - from the parent process, through a pipe
