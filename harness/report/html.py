@@ -16,6 +16,8 @@ from collections.abc import Iterable, Sequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from harness.report.plots import PNG_COMPRESSION_LEVEL
+
 RAD_TO_DEG = 180.0 / math.pi
 #: Rate, reference, command and error columns per axis (telemetry names, harness.columns).
 RATE_LETTER = {"roll": "p", "pitch": "q", "yaw": "r"}
@@ -23,10 +25,6 @@ RATE_LETTER = {"roll": "p", "pitch": "q", "yaw": "r"}
 #: records are thinned for the figures only (:func:`envelope`).
 MAX_PLOT_POINTS = 2000
 FIGURE_DPI = 80
-#: zlib level of the report's PNGs: 1 encodes faster than PIL's default 6 (the same pixels;
-#: the paper suite's 40 figures: 3.3 s against 5.2 s on a shared 2-core machine, 4.7 MB
-#: against 4.4 MB), as a run's plots (:data:`harness.report.plots.RUN_PLOT_PNG_COMPRESSION`).
-PNG_COMPRESSION = 1
 
 STYLE = """
 body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:1.5em;
@@ -185,7 +183,8 @@ def png_img(fig: Figure, alt: str) -> str:
     str
     """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=FIGURE_DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
+    fig.savefig(buf, format="png", dpi=FIGURE_DPI,
+                pil_kwargs={"compress_level": PNG_COMPRESSION_LEVEL})
     data = base64.b64encode(buf.getvalue()).decode("ascii")
     return f"<img alt='{esc(alt)}' src='data:image/png;base64,{data}'/>"
 

@@ -36,9 +36,11 @@ Windows = Mapping[str, tuple[float, float]]
 
 #: Resolution of a run's PNG plots, dots per inch.
 RUN_PLOT_DPI = 90
-#: zlib level of a run's PNGs: 1 encodes several times faster than PIL's default 6, for files
-#: about a tenth larger (the same pixels; measured on ``paper_stab_lock``'s plots).
-RUN_PLOT_PNG_COMPRESSION = 1
+#: zlib level of every PNG the harness writes (a run's plots, the report's figures): 1 encodes
+#: several times faster than PIL's default 6, for files about a tenth larger, the same pixels
+#: (measured on ``paper_stab_lock``'s plots; the paper suite report's 40 figures encode in
+#: 3.3 s against 5.2 s on a shared 2-core machine, 4.7 MB against 4.4 MB).
+PNG_COMPRESSION_LEVEL = 1
 
 
 def error_limits(criteria: Iterable[Mapping[str, Any]]) -> dict[str, dict[str, float]]:
@@ -191,7 +193,7 @@ class _PlotJob:
 def _save(fig: Figure, path: Path) -> None:
     with atomic_path(path) as tmp:  # whole or not at all (harness.core.outdir)
         fig.savefig(tmp, format="png", dpi=RUN_PLOT_DPI,
-                    pil_kwargs={"compress_level": RUN_PLOT_PNG_COMPRESSION})
+                    pil_kwargs={"compress_level": PNG_COMPRESSION_LEVEL})
 
 
 def _can_fork() -> bool:
