@@ -87,6 +87,8 @@ class SolverChoices(Sequence[str]):
 
     def __repr__(self) -> str:
         return repr(self._names)
+
+
 _AT_BOUND_TOL_RAD = 1e-7
 
 
