@@ -8,16 +8,21 @@ lists the ones it returns. Every error a user can cause is one line on stderr,
 ``harness COMMAND: error: MESSAGE``, and exit code 2. An error of the machine (a full or
 read-only disk, no memory: :func:`harness.errors.is_host_error`) is one line too,
 ``harness COMMAND: host error: MESSAGE``, and exit code 5.
+
+The console command (``harness``, ``python -m harness``) enters through :func:`console`;
+:func:`main` runs a command and returns its exit code, for callers in the same process.
 """
 
 from __future__ import annotations
 
 import argparse
+import atexit
 import difflib
 import gc
 import importlib
 import os
 import sys
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,6 +51,9 @@ class Command:
     module: str
     help: str
     exit_codes: tuple[int, ...]
+    #: The process may end without the interpreter's teardown once the command returns
+    #: (:func:`console`): it leaves no thread, child process or open file behind.
+    quick_exit: bool = False
 
 
 _RUN_CODES = (EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_UNCHECKED, EXIT_HOST_ERROR,
@@ -63,7 +71,8 @@ COMMANDS: dict[str, Command] = {
                          _WRITE_CODES),
     "bench": Command("harness.batch.bench", "measure bare-JSBSim and closed-loop throughput",
                      _WRITE_CODES),
-    "run": Command("harness.flight.run", "run a test card faster than real time", _RUN_CODES),
+    "run": Command("harness.flight.run", "run a test card faster than real time", _RUN_CODES,
+                   quick_exit=True),
     "check": Command("harness.core.check", "validate test cards without running them",
                      (EXIT_OK, EXIT_BAD_INPUT)),
     "schema": Command("harness.cards.check_schema", "print the JSON Schema of test cards",
@@ -190,6 +199,40 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+def console() -> None:
+    """Entry point of the ``harness`` console command: :func:`main` on ``sys.argv``, and its
+    exit code as the process's.
+
+    A command that says it may (:attr:`Command.quick_exit`: ``harness run``) ends the
+    process without the interpreter's teardown: the exit handlers run (:mod:`atexit`), the
+    output streams are flushed, and the process leaves (``os._exit``) without clearing its
+    modules and collecting their objects, which took about 0.09 s of wall after ``harness
+    run paper_stab_lock`` had returned (0.03 s so, median of five, timed from outside on a
+    shared 2-core machine); the operating system frees the memory either way. Only with no
+    other thread running; anything else exits as usual (``sys.exit``).
+    """
+    argv = sys.argv[1:]
+    code = main(argv)
+    spec = COMMANDS.get(_selected(argv) or "")
+    if spec is not None and spec.quick_exit and threading.active_count() == 1:
+        _leave(code)
+    sys.exit(code)
+
+
+def _leave(code: int) -> None:
+    """End the process now with ``code``, after its exit handlers and with its output
+    flushed; a closed output pipe is :data:`EXIT_PIPE_CLOSED`, as in :func:`main`."""
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BrokenPipeError:
+            code = EXIT_PIPE_CLOSED if code == EXIT_OK else code
+        except (OSError, ValueError):  # a closed or failing stream: nothing more to say
+            pass
+    os._exit(code)
+
+
 def _import_quietly(build: Callable[[str | None], argparse.ArgumentParser],
                     word: str | None) -> argparse.ArgumentParser:
     """``build(word)``, which imports the command's module: when this process has not
@@ -224,4 +267,4 @@ def _os_error(command: str, exc: OSError) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -116,3 +116,33 @@ def test_a_closed_output_pipe_ends_the_command_quietly_with_141(argv: list[str])
     os.close(read_end)
     _, err = proc.communicate(timeout=120)
     assert (proc.returncode, err) == (141, "")
+
+
+_CONSOLE = """
+import atexit, sys
+from pathlib import Path
+atexit.register(Path(sys.argv.pop(1)).write_text, "exit handlers ran")
+from harness.cli import console
+console()
+"""
+
+
+@pytest.mark.parametrize("command", ["run", "check"])
+def test_the_console_command_runs_the_exit_handlers_and_keeps_the_exit_code(
+        tmp_path: Path, command: str) -> None:
+    # `run` ends without the interpreter's teardown (quick_exit), `check` through sys.exit:
+    # either way the exit handlers run, the output is all there and the code is main's
+    assert COMMANDS["run"].quick_exit and not COMMANDS["check"].quick_exit
+    marker, out = tmp_path / "atexit.txt", tmp_path / "run"
+    argv = {"run": ["run", "nominal", "--out", str(out), "--no-plots", "--set", "duration_s=1"],
+            "check": ["check", "nominal", "no-such-card"]}[command]
+    proc = subprocess.run([sys.executable, "-c", _CONSOLE, str(marker), *argv],
+                          capture_output=True, text=True, timeout=120)
+    assert marker.read_text() == "exit handlers ran"
+    if command == "run":
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.rstrip().endswith(f"results in {out}")
+        assert (out / "metrics.json").is_file()
+    else:
+        assert proc.returncode == 2
+        assert "no-such-card" in proc.stderr
