@@ -451,9 +451,11 @@ class FaultTimeline:
         self._next = 0
         frame_t_s = card.frame_times_s()
         moments = card.disturbance_moments_lbsft(frame_t_s, seed=seed)
-        self._disturbance = {
-            axis: np.ascontiguousarray(moments[axis]) for axis in props.AXES if card.disturbances
-        }
+        # per axis, the moment of every frame as floats (the same doubles), written each frame
+        self._disturbance = [
+            (props.disturbance_lbsft[axis], np.asarray(moments[axis], dtype=float).tolist())
+            for axis in props.AXES if card.disturbances
+        ]  # fmt: skip
 
     def apply(self, frame: int, time_s: float, write: Writer) -> list[TimelineEvent]:
         """Apply the events due at ``time_s`` and the disturbance moments of ``frame``.
@@ -482,9 +484,9 @@ class FaultTimeline:
                 write(w.prop, w.value)
             due.append(event)
             self._next += 1
-        for axis, moment in self._disturbance.items():
-            if frame < moment.shape[0]:
-                write(props.disturbance_lbsft[axis], float(moment[frame]))
+        for prop, moments in self._disturbance:
+            if frame < len(moments):
+                write(prop, moments[frame])
         return due
 
 

@@ -48,6 +48,8 @@ POSITION_LIMIT_TOL_RAD = math.radians(0.1)
 #: rate-limited (JSBSim's rate limit holds it at exactly the limit).
 RATE_LIMIT_FRACTION = 0.99
 
+_INF = math.inf
+
 #: Where the air data the law is told are in a truth row (:data:`harness.columns.TRUTH`).
 _VTRUE, _QBAR, _MACH = (columns.column_names(columns.TRUTH).index(name)
                         for name in ("vtrue_fps", "qbar_psf", "mach"))
@@ -242,16 +244,38 @@ def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str
     return None
 
 
+def _inside_rad(low_deg: float, high_deg: float) -> tuple[float, float]:
+    """Angles in rad, ``low`` to ``high``, whose :func:`math.degrees` lies in ``[low_deg,
+    high_deg]``: every angle between them does too, as ``degrees`` (one rounded product) is
+    monotonic, so a check in rad against them decides as the check in degrees would."""
+    low, high = math.radians(low_deg), math.radians(high_deg)
+    while math.degrees(low) < low_deg:
+        low = math.nextafter(low, math.inf)
+    while math.degrees(high) > high_deg:
+        high = math.nextafter(high, -math.inf)
+    return low, high
+
+
 @dataclass(frozen=True)
 class _AbortLimits:
     """A card's abort limits, checked against the truth values of one frame."""
 
     limits: AbortLimits
     rate_max_radps: float
+    #: Bounds inside which :meth:`violation` finds nothing (alpha and sideslip in rad,
+    #: :func:`_inside_rad`): ``(alpha_min, alpha_max, beta_max, nz_min, nz_max, rate_max,
+    #: alt_min, alt_max, vtrue_min)``; a frame inside them needs no further check.
+    inside: tuple[float, ...]
 
     @classmethod
     def of(cls, limits: AbortLimits) -> _AbortLimits:
-        return cls(limits, math.radians(limits.rate_max_dps))
+        alpha_min, alpha_max = _inside_rad(limits.alpha_min_deg, limits.alpha_max_deg)
+        _, beta_max = _inside_rad(-limits.beta_max_deg, limits.beta_max_deg)
+        rate_max_radps = math.radians(limits.rate_max_dps)
+        return cls(limits, rate_max_radps,
+                   (alpha_min, alpha_max, beta_max, limits.nz_min_g, limits.nz_max_g,
+                    rate_max_radps, limits.alt_min_ft, limits.alt_max_ft,
+                    limits.vtrue_min_fps))  # fmt: skip
 
     def violation(self, truth: list[float]) -> str | None:
         """Why the state ``truth`` (:data:`harness.columns.TRUTH` order) is outside the
@@ -285,10 +309,11 @@ class _SurfaceMotion:
     """Per-surface rate over the last frame and 0/1 flags for sitting at a position limit
     and moving at the rate limit (the plant's actuator limits, from the derivative table).
 
-    A frame records its surface group as the commands, the positions and the positions of
-    the frame before (:attr:`previous`), then :attr:`unset` for the rest of the group;
-    :meth:`finish` turns blocks of such rows into the telemetry's surface columns, a whole
-    block at a time (the same IEEE operations as one value at a time).
+    A frame records its surface group's commands and positions, and the positions of the
+    frame before (:attr:`previous`) unless every frame is recorded (``derive_previous``:
+    then they are the row before's); the rest of the group is left to :meth:`finish`, which
+    turns blocks of such rows into the telemetry's surface columns, a whole block at a time
+    (the same IEEE operations as one value at a time).
 
     Parameters
     ----------
@@ -298,10 +323,12 @@ class _SurfaceMotion:
         The surfaces' positions at the start (the origin of the first frame's rates), rad.
     first_column : int
         Index of the surface group's first column in a telemetry row.
+    derive_previous : bool
+        Every frame is recorded: the previous positions are taken from the rows.
     """
 
     def __init__(self, frame_dt_s: float, positions_rad: Sequence[float],
-                 first_column: int) -> None:
+                 first_column: int, *, derive_previous: bool = False) -> None:
         table = shipped_table().actuators
         actuators = [table[s] for s in SURFACES]
         self._inv_dt = 1.0 / frame_dt_s
@@ -309,13 +336,24 @@ class _SurfaceMotion:
         self._high = np.array([a.max_rad - POSITION_LIMIT_TOL_RAD for a in actuators])
         self._step = np.array([RATE_LIMIT_FRACTION * a.rate_radps * frame_dt_s
                                for a in actuators])  # fmt: skip
+        self._first = first_column
         self._columns = slice(first_column,
                               first_column + len(SURFACES) * len(columns.SURFACE_FIELDS))
+        #: Whether the frames leave the previous positions to :meth:`finish`.
+        self.derive_previous = derive_previous
         #: Positions of the frame before, rad (the origin of this frame's rates).
         self.previous: list[float] = list(positions_rad)
-        #: What a frame records in the rest of its surface group (filled by :meth:`finish`).
-        self.unset: tuple[float, ...] = (0.0,) * (len(SURFACES)
-                                                  * (len(columns.SURFACE_FIELDS) - 3))
+        # the origin of the rates of the next block of rows, when derived
+        self._origin = np.array(positions_rad, dtype=float)
+
+    def derived_columns(self, names: Sequence[Column]) -> list[str]:
+        """The columns of a row (``names``, the recorder's) whose places in the surface
+        group the frames do not fill: the previous positions when derived, the rest of the
+        group always (as the rows are recorded, before :meth:`finish`)."""
+        n = len(SURFACES)
+        start = 2 * n if self.derive_previous else 3 * n
+        first = self._first
+        return [c.name for c in names[first + start:first + n * len(columns.SURFACE_FIELDS)]]
 
     def advance(self, positions_rad: list[float]) -> None:
         """This frame's positions become the origin of the next frame's rates."""
@@ -323,18 +361,23 @@ class _SurfaceMotion:
 
     def finish(self, rows: np.ndarray) -> None:
         """Turn the surface groups of recorded rows (commands, positions, previous
-        positions, unset) into :data:`harness.columns.SURFACE_FIELDS` per surface: command,
-        position, rate over the frame, at a position limit, at the rate limit (flags as
-        0/1), in place.
+        positions or nothing, nothing) into :data:`harness.columns.SURFACE_FIELDS` per
+        surface: command, position, rate over the frame, at a position limit, at the rate
+        limit (flags as 0/1), in place.
 
         Parameters
         ----------
         rows : numpy.ndarray
-            (rows, columns) telemetry rows as the frames recorded them.
+            (rows, columns) telemetry rows as the frames recorded them, every row once and
+            in order.
         """
         group = rows[:, self._columns]
         n = len(SURFACES)
         commands, positions, previous = group[:, :n], group[:, n:2 * n], group[:, 2 * n:3 * n]
+        if self.derive_previous and len(rows):
+            previous[0] = self._origin
+            previous[1:] = positions[:-1]
+            self._origin = positions[-1].copy()
         move = positions - previous
         fields = (commands, positions, move * self._inv_dt,
                   (positions <= self._low) | (positions >= self._high),
@@ -416,6 +459,7 @@ class ClosedLoop:
         #: The law's ``on_fault`` on the informed track, None on the passive one.
         self._on_fault = law.on_fault if informed and isinstance(law, InformedLaw) else None
         self._abort_limits = _AbortLimits.of(abort)
+        self._inside = self._abort_limits.inside
         self._bind_nodes(extra_signals)
         trim_cmd = tuple(n.get_double_value() for n in self._cmd_nodes)
         whole_frames, self._delay_steps = divmod(
@@ -428,11 +472,15 @@ class ClosedLoop:
         # the desired response to commands known ahead (a card's shapes) is integrated once,
         # before the flight; to live sticks, frame by frame
         planned = inputs.planned_commands_radps(self.frame_count)
+        #: The commands and desired responses of every frame when known ahead, else None.
+        self._planned: tuple[np.ndarray, np.ndarray] | None = (
+            None if planned is None else (planned, response.trajectory_radps(planned)))
         self._desired: list[list[float]] | None = (
-            None if planned is None else response.trajectory_radps(planned).tolist())
+            None if self._planned is None else self._planned[1].tolist())
         self._motion = _SurfaceMotion(self.frame_dt_s,
                                       [read() for read in self._read_positions],
-                                      len(columns.HARNESS) - len(columns.SURFACE))
+                                      len(columns.HARNESS) - len(columns.SURFACE),
+                                      derive_previous=self.record_every == 1)
         self.columns: tuple[Column, ...] = (
             columns.HARNESS
             + tuple(Column(s.name, s.unit, s.description, s.integer) for s in law.internals)
@@ -440,8 +488,12 @@ class ClosedLoop:
                     for name in extra_signals)
             + (columns.PILOT if inputs.pilot is not None else ())
         )  # fmt: skip
+        # what the frames do not record, the recorder's finish derives in blocks of rows
+        derived = [columns.TIME[0].name, *self._motion.derived_columns(self.columns)]
+        if self._planned is not None:
+            derived += [c.name for c in columns.COMMAND + columns.MODEL]
         self.recorder = Recorder(self.columns, self.frame_count // self.record_every + 1,
-                                 finish=self._motion.finish)
+                                 finish=self._finish_rows, derived=derived)
 
     @classmethod
     def from_card(
@@ -595,35 +647,70 @@ class ClosedLoop:
         for write, value in zip(self._write_model, desired, strict=True):
             write(value)
         if frame % self.record_every == 0:
-            self._record(t_s, truth, sensed, command, desired, positions, applied, internals)
+            self._record(truth, sensed, command, desired, positions, applied, internals)
         self._motion.advance(positions)
         if planned is None:
             self.response.advance(command)
         self.sim.step(self.steps_per_frame - held_steps)
         self.frame = frame + 1
         self._truth = truth = [read() for read in self._read_truth]
-        reason = self._abort_limits.violation(truth)
-        if reason is not None:
-            self.abort_reason = reason
-            self.events.append((self.time_s, f"ABORTED: {reason}"))
+        # inside the limits' box nothing is violated: the full check only outside it
+        a_lo, a_hi, b_hi, nz_lo, nz_hi, w_hi, alt_lo, alt_hi, vt_lo = self._inside
+        p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = truth[:13]
+        if not (a_lo <= alpha <= a_hi and -b_hi <= beta <= b_hi and nz_lo <= nz <= nz_hi
+                and -w_hi <= p <= w_hi and -w_hi <= q <= w_hi and -w_hi <= r <= w_hi
+                and alt_lo <= alt <= alt_hi and vt_lo <= vt < _INF
+                and -_INF < phi < _INF and -_INF < theta < _INF):
+            reason = self._abort_limits.violation(truth)
+            if reason is not None:
+                self.abort_reason = reason
+                self.events.append((self.time_s, f"ABORTED: {reason}"))
 
-    def _record(self, t_s: float, truth: list[float], sensed: list[float],
-                command: tuple[float, ...], desired: Sequence[float], positions: list[float],
-                applied: tuple[float, ...], internals: tuple[float, ...]) -> None:
+    def _record(self, truth: list[float], sensed: list[float], command: tuple[float, ...],
+                desired: Sequence[float], positions: list[float], applied: tuple[float, ...],
+                internals: tuple[float, ...]) -> None:
         """One row, group by group in :data:`harness.columns.HARNESS` order, then the
         law's internals, the extra signals and the pilot's signals, from the values the
         frame already read or wrote (surface commands as applied; the surface group as
-        :class:`_SurfaceMotion` finishes it)."""
+        :class:`_SurfaceMotion` finishes it), without the columns :meth:`_finish_rows`
+        derives (the time; commands and desired response known ahead)."""
+        scheduled = [read() for read in self._read_scheduled_cmd]
+        if self._planned is None:
+            row = [*truth, *sensed, *command, *desired, *applied, *scheduled, *positions]
+        else:
+            row = [*truth, *sensed, *applied, *scheduled, *positions]
         motion = self._motion
-        row = [t_s, *truth, *sensed, *command, *desired, *applied,
-               *[read() for read in self._read_scheduled_cmd], *positions, *motion.previous,
-               *motion.unset, *internals]
+        if not motion.derive_previous:
+            row += motion.previous
+        row += internals
         if self._read_extra:
             row += [read() for read in self._read_extra]
         pilot = self.inputs.pilot
         if pilot is not None:
             row += pilot.values()
         self.recorder.append(row)
+
+    def _finish_rows(self, rows: np.ndarray, first: int) -> None:
+        """Fill what the frames left out of a block of recorded rows (the recorder's
+        ``finish``): the time, the commands and desired responses known ahead, the surface
+        group (:meth:`_SurfaceMotion.finish`); the same IEEE operations on the same values
+        as a frame at a time.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            (rows, columns) telemetry rows as the frames recorded them.
+        first : int
+            Index of the first of them among the rows recorded.
+        """
+        frames = np.arange(first, first + len(rows)) * self.record_every
+        rows[:, 0] = frames * self.frame_dt_s
+        if self._planned is not None:
+            commands, desired = self._planned
+            start = 1 + len(columns.TRUTH) + len(columns.SENSED)
+            rows[:, start:start + 3] = commands[frames]
+            rows[:, start + 3:start + 6] = desired[frames]
+        self._motion.finish(rows)
 
     def run(self) -> None:
         """Fly the rest of the run."""

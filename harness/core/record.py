@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import math
 import struct
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -48,10 +48,14 @@ class Recorder:
     capacity : int
         Rows to preallocate; the buffer grows if more are recorded.
     finish : callable, optional
-        ``finish(rows)`` turns a block of rows as appended (a float64 view, one row per
-        recorded frame) into telemetry rows, in place; every row passes through it once,
-        before any reader (:meth:`last_row`, :meth:`arrays`) sees it. None: rows are
-        recorded as they are.
+        ``finish(rows, first)`` turns a block of rows as appended (a float64 view, one row
+        per recorded frame; ``first`` is the index of its first row among all rows recorded)
+        into telemetry rows, in place; every row passes through it once, in order, before
+        any reader (:meth:`last_row`, :meth:`arrays`) sees it. None: rows are recorded as
+        they are.
+    derived : collection of str
+        Columns that :meth:`append`'s rows leave out: ``finish`` fills them (zeros until
+        then). Empty without ``finish``.
 
     Raises
     ------
@@ -60,10 +64,13 @@ class Recorder:
     """
 
     def __init__(self, columns: Sequence[Any], capacity: int,
-                 finish: Callable[[np.ndarray], None] | None = None) -> None:
+                 finish: Callable[[np.ndarray, int], None] | None = None,
+                 derived: Collection[str] = ()) -> None:
         names = tuple(c if isinstance(c, str) else c.name for c in columns)
         if len(set(names)) != len(names):
             raise ValueError("duplicate telemetry column names")
+        if not set(derived) <= set(names) or (derived and finish is None):
+            raise ValueError("derived columns must be columns, filled by a finish")
         self.columns: tuple[str, ...] = names
         self.integer_columns: frozenset[str] = frozenset(
             c.name for c in columns if not isinstance(c, str) and c.integer
@@ -74,8 +81,10 @@ class Recorder:
         self._held = 0  # rows in the buffer
         self._window: int | None = None
         # a row goes into the buffer as packed doubles: cheaper per row than numpy's
-        # conversion of a sequence, the same float64 values
-        self._row_format = struct.Struct(f"{len(self.columns)}d")
+        # conversion of a sequence, the same float64 values; a derived column is 8 pad
+        # bytes (a zero double) that ``finish`` overwrites
+        self._row_format = struct.Struct("".join("8x" if name in derived else "d"
+                                                 for name in names))
         self._buffer = memoryview(self._rows).cast("B")
         self._finish = finish
         self._finished = 0  # rows that have passed through ``finish``
@@ -86,7 +95,7 @@ class Recorder:
         Parameters
         ----------
         row : sequence of float
-            One value per column, in the order of :attr:`columns`.
+            One value per column but the derived ones, in the order of :attr:`columns`.
 
         Raises
         ------
@@ -133,7 +142,8 @@ class Recorder:
     def _finished_rows(self) -> np.ndarray:
         """The rows held (a view), every one of them through ``finish``."""
         if self._finish is not None and self._finished < self._held:
-            self._finish(self._rows[self._finished : self._held])
+            self._finish(self._rows[self._finished : self._held],
+                         self.count - self._held + self._finished)
             self._finished = self._held
         return self._rows[: self._held]
 

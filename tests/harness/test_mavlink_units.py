@@ -447,14 +447,16 @@ def test_a_recorder_keeping_its_last_rows_holds_bounded_memory_and_finishes_each
 
     finished: list[float] = []
 
-    def finish(rows) -> None:
+    def finish(rows, first: int) -> None:
+        assert rows[:, 0].tolist() == list(range(first, first + len(rows)))  # its indices
+        assert not rows[:, 1].any()                          # a derived column: zeros till now
         finished.extend(rows[:, 0].tolist())
         rows[:, 1] = rows[:, 0] * 2
 
-    rec = Recorder(["k", "twice_k"], 100_000, finish=finish)
+    rec = Recorder(["k", "twice_k"], 100_000, finish=finish, derived={"twice_k"})
     rec.keep_last(3)
     for k in range(1000):
-        rec.append([float(k), 0.0])
+        rec.append([float(k)])
         assert rec.last_row().tolist() == [k, 2 * k]
     assert rec.count == 1000
     kept = rec.arrays()
