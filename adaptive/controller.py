@@ -16,6 +16,7 @@ Modes: ``"di"`` (no network), ``"di+rbf"`` (fixed 36-node network per axis), ``"
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -282,14 +283,44 @@ class Controller:
             The 6 surface commands, then the internals in
             :data:`adaptive.paper_law.INTERNALS` order (counts and flags as floats).
         """
+        return self.frame_values(meas.p_radps, meas.q_radps, meas.r_radps, meas.alpha_rad,
+                                 meas.beta_rad, meas.vtrue_fps, meas.qbar_psf,
+                                 meas.surface_pos_rad, cmd.p_radps, cmd.q_radps, cmd.r_radps)
+
+    def frame_values(self, p_radps: float, q_radps: float, r_radps: float, alpha_rad: float,
+                     beta_rad: float, vtrue_fps: float, qbar_psf: float,
+                     surface_pos_rad: Sequence[float], p_cmd_radps: float,
+                     q_cmd_radps: float, r_cmd_radps: float) -> list[float]:
+        """:meth:`frame` on plain values: the fields of :class:`Measurements` the law uses
+        and those of :class:`RateCommand`.
+
+        Parameters
+        ----------
+        p_radps, q_radps, r_radps : float
+            Measured body rates, rad/s.
+        alpha_rad, beta_rad : float
+            Angle of attack and sideslip, rad.
+        vtrue_fps : float
+            True airspeed, ft/s.
+        qbar_psf : float
+            Dynamic pressure, lbf/ft^2.
+        surface_pos_rad : sequence of float
+            Positions of all surfaces, ``SURFACES`` order, rad.
+        p_cmd_radps, q_cmd_radps, r_cmd_radps : float
+            Pilot rate commands, rad/s.
+
+        Returns
+        -------
+        list of float
+            As :meth:`frame`.
+        """
         if self._pending is not None:
             self._configure(self._pending, keep_state=True)
             self._pending = None
         inputs = self._inputs
         self._inputs_format.pack_into(
-            self._inputs_bytes, 0, meas.p_radps, meas.q_radps, meas.r_radps, cmd.p_radps,
-            cmd.q_radps, cmd.r_radps, meas.alpha_rad, meas.beta_rad, meas.vtrue_fps,
-            meas.qbar_psf, *meas.surface_pos_rad)
+            self._inputs_bytes, 0, p_radps, q_radps, r_radps, p_cmd_radps, q_cmd_radps,
+            r_cmd_radps, alpha_rad, beta_rad, vtrue_fps, qbar_psf, *surface_pos_rad)
         frame, end = self._frame_arguments
         status = kernels.paper_frame_packed(inputs, *frame)
         if status == kernels.HOLD:

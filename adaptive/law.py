@@ -15,6 +15,11 @@ tree and records it as a telemetry column of the same name. A few names have a m
 harness relies on when a law provides them (:data:`REFERENCE_SIGNALS`, ``alloc_saturated``,
 ``<axis>_node_count``): criteria that need them say so when a law lacks them.
 
+Stepped on plain values (optional): a law may also define ``step_values`` (:class:`ValuesLaw`),
+the same frame with the measurements and command as plain numbers and the commands and
+internals returned in one list; the closed loop then calls it instead of ``step`` (the
+paper's law does: it spares a frame three objects).
+
 Told about the failure (optional): a law may also define ``on_fault(notice)``
 (:class:`InformedLaw`). The harness calls it only when the card says
 ``controller.informed: true`` (the benchmark's informed track, ``harness benchmark --track
@@ -260,6 +265,22 @@ class InformedLaw(Protocol):
         ...
 
 
+@runtime_checkable
+class ValuesLaw(Protocol):
+    """A law that also steps on plain values (optional): the harness's closed loop then
+    calls :meth:`step_values` instead of :meth:`ControlLaw.step`, with no per-frame objects.
+    """
+
+    def step_values(self, p_radps: float, q_radps: float, r_radps: float, alpha_rad: float,
+                    beta_rad: float, vtrue_fps: float, qbar_psf: float, mach: float,
+                    surface_pos_rad: Sequence[float], p_cmd_radps: float, q_cmd_radps: float,
+                    r_cmd_radps: float) -> list[float]:
+        """One frame, as :meth:`ControlLaw.step` of the same :class:`Measurements` (the
+        time aside) and :class:`RateCommand` computes it: the surface commands, then the
+        internals, in one list."""
+        ...
+
+
 #: The signature of a law factory: onboard model (with the card's model errors applied),
 #: frame length in seconds, and the card's parameter values.
 LawFactory = Callable[[OnboardModel, float, Mapping[str, Any]], ControlLaw]
@@ -308,5 +329,6 @@ __all__ = [
     "LawOutput",
     "Parameter",
     "Signal",
+    "ValuesLaw",
     "check_parameters",
 ]

@@ -18,6 +18,7 @@ passes ``law=`` (see :mod:`adaptive.law`).
 from __future__ import annotations
 
 import math
+import operator
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from adaptive.law import ControlLaw, InformedLaw
+from adaptive.law import ControlLaw, InformedLaw, ValuesLaw
 from adaptive.types import Measurements, RateCommand
 from aircraft.table import shipped_table
 from harness import columns
@@ -49,6 +50,9 @@ POSITION_LIMIT_TOL_RAD = math.radians(0.1)
 RATE_LIMIT_FRACTION = 0.99
 
 _INF = math.inf
+#: ``_drain(map(_call, writers, values))`` calls each writer with its value, the loop in C.
+_drain = deque(maxlen=0).extend
+_call = operator.call
 
 #: Where the air data the law is told are in a truth row (:data:`harness.columns.TRUTH`).
 _VTRUE, _QBAR, _MACH = (columns.column_names(columns.TRUTH).index(name)
@@ -141,6 +145,7 @@ class PilotInputs:
                              sim.node(props.pedal_norm)]  # fmt: skip
         self._write_sticks = [n.set_double_value for n in self._stick_nodes]
         self._write_rates = [sim.node(props.rate_cmd_radps[a]).set_double_value for a in AXES]
+        self._write_inputs = self._write_sticks + self._write_rates  # sticks, then rates
         self._rows: list[list[float]] = []
         self._rates_radps = np.zeros((0, 3))
         if not live:  # per frame: rate commands (p, q, r) and sticks (lat, lon, pedal)
@@ -199,8 +204,9 @@ class PilotInputs:
         row[rate_at] = self._pilot_gradient_radps * stick
         return row
 
-    def rate_command(self, frame: int) -> RateCommand:
-        """The rate command of a frame (written into the tree with the sticks).
+    def rate_command_radps(self, frame: int) -> tuple[float, float, float]:
+        """The roll, pitch and yaw rate commands of a frame, rad/s (written into the tree
+        with the sticks).
 
         Parameters
         ----------
@@ -209,26 +215,20 @@ class PilotInputs:
 
         Returns
         -------
-        RateCommand
+        tuple of 3 float
         """
         if self.live:
             lat, lon, ped = [n.get_double_value() for n in self._stick_nodes]
             rates = stick_to_rate_commands_radps(lat, lon, ped, self._gradients)
             p, q, r = (float(v) for v in rates)
-        else:
-            row = self._rows[min(frame, len(self._rows) - 1)]
-            if self.pilot is not None:
-                row = self._with_pilot(self.pilot, frame, row)
-            p, q, r, lat, lon, ped = row
-            write_lat, write_lon, write_ped = self._write_sticks
-            write_lat(lat)
-            write_lon(lon)
-            write_ped(ped)
-        write_p, write_q, write_r = self._write_rates
-        write_p(p)
-        write_q(q)
-        write_r(r)
-        return RateCommand(p, q, r)
+            _drain(map(_call, self._write_rates, (p, q, r)))
+            return p, q, r
+        row = self._rows[min(frame, len(self._rows) - 1)]
+        if self.pilot is not None:
+            row = self._with_pilot(self.pilot, frame, row)
+        p, q, r, lat, lon, ped = row
+        _drain(map(_call, self._write_inputs, (lat, lon, ped, p, q, r)))
+        return p, q, r
 
 
 def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str | None:
@@ -459,6 +459,8 @@ class ClosedLoop:
         #: The law's ``on_fault`` on the informed track, None on the passive one.
         self._on_fault = law.on_fault if informed and isinstance(law, InformedLaw) else None
         self._abort_limits = _AbortLimits.of(abort)
+        #: The law's ``step_values`` when it has one (:class:`adaptive.law.ValuesLaw`).
+        self._step_values = law.step_values if isinstance(law, ValuesLaw) else None
         self._inside = self._abort_limits.inside
         self._bind_nodes(extra_signals)
         trim_cmd = tuple(n.get_double_value() for n in self._cmd_nodes)
@@ -592,6 +594,7 @@ class ClosedLoop:
         self._read_positions = [n.get_double_value for n in self._pos_nodes]
         self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
         self._write_cmd = [n.set_double_value for n in self._cmd_nodes]
+        self._commands = len(self._write_cmd)
         self._read_scheduled_cmd = [node(props.surface[s].cmd_rad).get_double_value
                                     for s in SURFACES[len(CONTROLLED_SURFACES):]]
         self._write_model = [node(c.prop, create=True).set_double_value for c in columns.MODEL]
@@ -612,40 +615,43 @@ class ClosedLoop:
             self.events.append((t_s, event.text))
             if self._on_fault is not None and event.notice is not None:
                 self._on_fault(event.notice)
-        cmd = self.inputs.rate_command(frame)
-        sensed = [read() for read in self._read_sensed]
-        positions = [read() for read in self._read_positions]
+        command = self.inputs.rate_command_radps(frame)
+        sensed = list(map(_call, self._read_sensed))
+        positions = list(map(_call, self._read_positions))
         # air data: the truth read after the last step (nothing between changes it)
         truth = self._truth
         vt, qbar, mach = truth[_VTRUE], truth[_QBAR], truth[_MACH]
-        # positional, in field order (time_s, p, q, r, alpha, beta, vtrue, qbar, mach,
-        # surface positions): measurably cheaper than keywords per frame
-        out = self.law.step(Measurements(t_s, *sensed, vt, qbar, mach, tuple(positions)), cmd)
-        applied = out.surface_cmd_rad
+        step_values = self._step_values
+        if step_values is not None:
+            values = step_values(*sensed, vt, qbar, mach, positions, *command)
+            applied, internals = values[:self._commands], values[self._commands:]
+        else:
+            # positional, in field order (time_s, p, q, r, alpha, beta, vtrue, qbar, mach,
+            # surface positions): measurably cheaper than keywords per frame
+            out = self.law.step(Measurements(t_s, *sensed, vt, qbar, mach, tuple(positions)),
+                                RateCommand(*command))
+            applied, internals = out.surface_cmd_rad, out.internals
         # a sum is finite only when every term is (one check per frame, not six)
-        if len(applied) != len(self._write_cmd) or not math.isfinite(sum(applied)):
-            self.abort_reason = _bad_command(applied, len(self._write_cmd))
+        if len(applied) != self._commands or not math.isfinite(sum(applied)):
+            self.abort_reason = _bad_command(applied, self._commands)
             self.events.append((t_s, f"ABORTED: {self.abort_reason}"))
             return
+        if len(internals) != len(self._write_internals):
+            raise ValueError(f"the law returned {len(internals)} internals, expected "
+                             f"{len(self._write_internals)} (its internals)")
         if self._delayed:
             self._delayed.append(applied)
             applied = self._delayed.popleft()
         held_steps = self._delay_steps
         if held_steps:  # the previous command still reaches the actuators for a part frame
-            for write, value in zip(self._write_cmd, self._held, strict=True):
-                write(value)
+            _drain(map(_call, self._write_cmd, self._held))
             self.sim.step(held_steps)
             self._held = applied
-        for write, value in zip(self._write_cmd, applied, strict=True):
-            write(value)
-        internals = out.internals
-        for write, value in zip(self._write_internals, internals, strict=True):
-            write(value)
-        command = (cmd.p_radps, cmd.q_radps, cmd.r_radps)
+        _drain(map(_call, self._write_cmd, applied))
+        _drain(map(_call, self._write_internals, internals))
         planned = self._desired
         desired = self.response.rates_radps() if planned is None else planned[frame]
-        for write, value in zip(self._write_model, desired, strict=True):
-            write(value)
+        _drain(map(_call, self._write_model, desired))
         if frame % self.record_every == 0:
             self._record(truth, sensed, command, desired, positions, applied, internals)
         self._motion.advance(positions)
@@ -653,7 +659,7 @@ class ClosedLoop:
             self.response.advance(command)
         self.sim.step(self.steps_per_frame - held_steps)
         self.frame = frame + 1
-        self._truth = truth = [read() for read in self._read_truth]
+        self._truth = truth = list(map(_call, self._read_truth))
         # inside the limits' box nothing is violated: the full check only outside it
         a_lo, a_hi, b_hi, nz_lo, nz_hi, w_hi, alt_lo, alt_hi, vt_lo = self._inside
         p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = truth[:13]
