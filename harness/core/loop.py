@@ -490,6 +490,10 @@ class ClosedLoop:
                     for name in extra_signals)
             + (columns.PILOT if inputs.pilot is not None else ())
         )  # fmt: skip
+        #: Whether a row records the previous positions (not every frame recorded); the
+        #: pilot, whose signals a row records.
+        self._recorded_previous = not self._motion.derive_previous
+        self._pilot = inputs.pilot
         # what the frames do not record, the recorder's finish derives in blocks of rows
         derived = [columns.TIME[0].name, *self._motion.derived_columns(self.columns)]
         if self._planned is not None:
@@ -653,7 +657,17 @@ class ClosedLoop:
         desired = self.response.rates_radps() if planned is None else planned[frame]
         _drain(map(_call, self._write_model, desired))
         if frame % self.record_every == 0:
-            self._record(truth, sensed, command, desired, positions, applied, internals)
+            # one row, group by group in harness.columns.HARNESS order, then the law's
+            # internals, the extra signals and the pilot's signals, from the values the frame
+            # already read or wrote (surface commands as applied), without the columns
+            # _finish_rows derives; unpacked straight into the recorder (no row list)
+            previous, pilot = self._recorded_previous, self._pilot
+            ahead = planned is not None  # commands and desired response derived
+            self.recorder.append(
+                *truth, *sensed, *(() if ahead else command), *(() if ahead else desired),
+                *applied, *map(_call, self._read_scheduled_cmd), *positions,
+                *(self._motion.previous if previous else ()), *internals,
+                *map(_call, self._read_extra), *(pilot.values() if pilot is not None else ()))
         self._motion.advance(positions)
         if planned is None:
             self.response.advance(command)
@@ -671,30 +685,6 @@ class ClosedLoop:
             if reason is not None:
                 self.abort_reason = reason
                 self.events.append((self.time_s, f"ABORTED: {reason}"))
-
-    def _record(self, truth: list[float], sensed: list[float], command: tuple[float, ...],
-                desired: Sequence[float], positions: list[float], applied: tuple[float, ...],
-                internals: tuple[float, ...]) -> None:
-        """One row, group by group in :data:`harness.columns.HARNESS` order, then the
-        law's internals, the extra signals and the pilot's signals, from the values the
-        frame already read or wrote (surface commands as applied; the surface group as
-        :class:`_SurfaceMotion` finishes it), without the columns :meth:`_finish_rows`
-        derives (the time; commands and desired response known ahead)."""
-        scheduled = [read() for read in self._read_scheduled_cmd]
-        if self._planned is None:
-            row = [*truth, *sensed, *command, *desired, *applied, *scheduled, *positions]
-        else:
-            row = [*truth, *sensed, *applied, *scheduled, *positions]
-        motion = self._motion
-        if not motion.derive_previous:
-            row += motion.previous
-        row += internals
-        if self._read_extra:
-            row += [read() for read in self._read_extra]
-        pilot = self.inputs.pilot
-        if pilot is not None:
-            row += pilot.values()
-        self.recorder.append(row)
 
     def _finish_rows(self, rows: np.ndarray, first: int) -> None:
         """Fill what the frames left out of a block of recorded rows (the recorder's

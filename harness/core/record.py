@@ -89,13 +89,15 @@ class Recorder:
         self._finish = finish
         self._finished = 0  # rows that have passed through ``finish``
 
-    def append(self, row: Sequence[float]) -> None:
+    def append(self, *values: float) -> None:
         """Record one row (the buffer doubles when full).
 
         Parameters
         ----------
-        row : sequence of float
-            One value per column but the derived ones, in the order of :attr:`columns`.
+        *values : float
+            One value per column but the derived ones, in the order of :attr:`columns`
+            (as arguments: a caller that has its values in several sequences passes them
+            unpacked, with no row list of its own).
 
         Raises
         ------
@@ -112,7 +114,7 @@ class Recorder:
                 self._rows[:keep] = self._rows[self._held - keep : self._held]
                 self._held = self._finished = keep
         format_ = self._row_format
-        format_.pack_into(self._buffer, self._held * format_.size, *row)
+        format_.pack_into(self._buffer, self._held * format_.size, *values)
         self._held += 1
         self.count += 1
 

@@ -419,7 +419,7 @@ class Bridge:
         elif self._recorder is not None and self.vehicle.rows_recorded > self._rows_seen:
             self._rows_seen = self.vehicle.rows_recorded
             row = self.vehicle.row()[: len(TELEMETRY_COLUMNS)]
-            self._recorder.append([*row, sample_us * 1e-6, float(self._load_count)])
+            self._recorder.append(*row, sample_us * 1e-6, float(self._load_count))
             if now - self._last_flush_wall > _TELEMETRY_FLUSH_S:
                 self._flush_in_flight()
         self._report_events()

@@ -456,7 +456,7 @@ def test_a_recorder_keeping_its_last_rows_holds_bounded_memory_and_finishes_each
     rec = Recorder(["k", "twice_k"], 100_000, finish=finish, derived={"twice_k"})
     rec.keep_last(3)
     for k in range(1000):
-        rec.append([float(k)])
+        rec.append(float(k))
         assert rec.last_row().tolist() == [k, 2 * k]
     assert rec.count == 1000
     kept = rec.arrays()
