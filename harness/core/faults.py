@@ -9,7 +9,7 @@ catalog; nothing reaches the plant around the tree.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -431,6 +431,10 @@ def post_trim_writes(card: Card, seed: int) -> tuple[PropertyWrite, ...]:
     return tuple(writes)
 
 
+#: What :meth:`FaultTimeline.apply` returns in a frame where nothing takes effect.
+_NOTHING_DUE: tuple[TimelineEvent, ...] = ()
+
+
 class FaultTimeline:
     """A card's faults and disturbances as timed property writes.
 
@@ -457,7 +461,7 @@ class FaultTimeline:
             for axis in props.AXES if card.disturbances
         ]  # fmt: skip
 
-    def apply(self, frame: int, time_s: float, write: Writer) -> list[TimelineEvent]:
+    def apply(self, frame: int, time_s: float, write: Writer) -> Sequence[TimelineEvent]:
         """Apply the events due at ``time_s`` and the disturbance moments of ``frame``.
 
         Parameters
@@ -472,9 +476,12 @@ class FaultTimeline:
 
         Returns
         -------
-        list of TimelineEvent
+        sequence of TimelineEvent
             The events that took effect in this frame.
         """
+        if not self._disturbance and (self._next == len(self.events)
+                                      or time_s + _TIME_EPS_S < self.events[self._next].time_s):
+            return _NOTHING_DUE  # the common frame: nothing to write
         due = []
         while (
             self._next < len(self.events) and self.events[self._next].time_s <= time_s + _TIME_EPS_S

@@ -148,11 +148,11 @@ class PilotInputs:
         self._write_inputs = self._write_sticks + self._write_rates  # sticks, then rates
         self._rows: list[list[float]] = []
         self._rates_radps = np.zeros((0, 3))
-        if not live:  # per frame: rate commands (p, q, r) and sticks (lat, lon, pedal)
+        if not live:  # per frame: sticks (lat, lon, pedal) and rate commands (p, q, r)
             t_s = card.frame_times_s()
             self._rates_radps = np.stack(card.rate_commands_radps(t_s), axis=1)
             sticks = np.stack(card.stick_inputs_norm(t_s), axis=1)
-            self._rows = np.concatenate([self._rates_radps, sticks], axis=1).tolist()
+            self._rows = np.concatenate([sticks, self._rates_radps], axis=1).tolist()
         if card.pilot is not None:
             self._bind_pilot(card.pilot, card, sim)
 
@@ -165,7 +165,7 @@ class PilotInputs:
                                        card.attitude_commands_deg(card.frame_times_s()))
         gradients = card.command_gradients
         pitch = settings.axis == "pitch"
-        self._pilot_columns = (1, 4) if pitch else (0, 3)  # (rate, stick) in a row
+        self._pilot_columns = (4, 1) if pitch else (3, 0)  # (rate, stick) in a row
         self._pilot_gradient_radps = math.radians(gradients.pitch_dps if pitch
                                                   else gradients.roll_dps)
         self._write_pilot = [sim.node(c.prop, create=True).set_double_value
@@ -226,8 +226,8 @@ class PilotInputs:
         row = self._rows[min(frame, len(self._rows) - 1)]
         if self.pilot is not None:
             row = self._with_pilot(self.pilot, frame, row)
-        p, q, r, lat, lon, ped = row
-        _drain(map(_call, self._write_inputs, (lat, lon, ped, p, q, r)))
+        _drain(map(_call, self._write_inputs, row))
+        _lat, _lon, _ped, p, q, r = row
         return p, q, r
 
 
@@ -599,6 +599,7 @@ class ClosedLoop:
         self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
         self._write_cmd = [n.set_double_value for n in self._cmd_nodes]
         self._commands = len(self._write_cmd)
+        self._set = self.sim.set
         self._read_scheduled_cmd = [node(props.surface[s].cmd_rad).get_double_value
                                     for s in SURFACES[len(CONTROLLED_SURFACES):]]
         self._write_model = [node(c.prop, create=True).set_double_value for c in columns.MODEL]
@@ -615,7 +616,7 @@ class ClosedLoop:
         if self.abort_reason is not None or frame >= self.frame_count:
             return
         t_s = frame * self.frame_dt_s
-        for event in self.timeline.apply(frame, t_s, self.sim.set):
+        for event in self.timeline.apply(frame, t_s, self._set):
             self.events.append((t_s, event.text))
             if self._on_fault is not None and event.notice is not None:
                 self._on_fault(event.notice)
@@ -668,7 +669,8 @@ class ClosedLoop:
                 *applied, *map(_call, self._read_scheduled_cmd), *positions,
                 *(self._motion.previous if previous else ()), *internals,
                 *map(_call, self._read_extra), *(pilot.values() if pilot is not None else ()))
-        self._motion.advance(positions)
+        if self._recorded_previous:
+            self._motion.advance(positions)
         if planned is None:
             self.response.advance(command)
         self.sim.step(self.steps_per_frame - held_steps)
