@@ -599,7 +599,7 @@ class ClosedLoop:
         self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
         self._write_cmd = [n.set_double_value for n in self._cmd_nodes]
         self._commands = len(self._write_cmd)
-        self._set = self.sim.set
+        self._set, self._step = self.sim.set, self.sim.step
         self._read_scheduled_cmd = [node(props.surface[s].cmd_rad).get_double_value
                                     for s in SURFACES[len(CONTROLLED_SURFACES):]]
         self._write_model = [node(c.prop, create=True).set_double_value for c in columns.MODEL]
@@ -608,6 +608,10 @@ class ClosedLoop:
                                  for s in self.law.internals]  # fmt: skip
         self._read_extra = [node(getattr(props, name)).get_double_value
                             for name in extra_signals]
+        # what a frame reads before the law and writes after it, each in one pass
+        self._read_measured = self._read_sensed + self._read_positions
+        self._sensors = len(self._read_sensed)
+        self._write_frame = self._write_cmd + self._write_internals + self._write_model
 
     # --- one frame ----------------------------------------------------------------------
     def step_frame(self) -> None:
@@ -621,8 +625,8 @@ class ClosedLoop:
             if self._on_fault is not None and event.notice is not None:
                 self._on_fault(event.notice)
         command = self.inputs.rate_command_radps(frame)
-        sensed = list(map(_call, self._read_sensed))
-        positions = list(map(_call, self._read_positions))
+        measured = list(map(_call, self._read_measured))  # sensors, then surface positions
+        sensed, positions = measured[:self._sensors], measured[self._sensors:]
         # air data: the truth read after the last step (nothing between changes it)
         truth = self._truth
         vt, qbar, mach = truth[_VTRUE], truth[_QBAR], truth[_MACH]
@@ -652,11 +656,10 @@ class ClosedLoop:
             _drain(map(_call, self._write_cmd, self._held))
             self.sim.step(held_steps)
             self._held = applied
-        _drain(map(_call, self._write_cmd, applied))
-        _drain(map(_call, self._write_internals, internals))
         planned = self._desired
         desired = self.response.rates_radps() if planned is None else planned[frame]
-        _drain(map(_call, self._write_model, desired))
+        # surface commands, the law's internals, the desired response: one pass in C
+        _drain(map(_call, self._write_frame, [*applied, *internals, *desired]))
         if frame % self.record_every == 0:
             # one row, group by group in harness.columns.HARNESS order, then the law's
             # internals, the extra signals and the pilot's signals, from the values the frame
@@ -673,7 +676,7 @@ class ClosedLoop:
             self._motion.advance(positions)
         if planned is None:
             self.response.advance(command)
-        self.sim.step(self.steps_per_frame - held_steps)
+        self._step(self.steps_per_frame - held_steps)
         self.frame = frame + 1
         self._truth = truth = list(map(_call, self._read_truth))
         # inside the limits' box nothing is violated: the full check only outside it
@@ -712,8 +715,9 @@ class ClosedLoop:
 
     def run(self) -> None:
         """Fly the rest of the run."""
-        while not self.done:
-            self.step_frame()
+        step_frame = self.step_frame
+        while self.abort_reason is None and self.frame < self.frame_count:  # not done
+            step_frame()
 
 
 def card_loop_parts(
