@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import operator
+import sys
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,6 +51,7 @@ POSITION_LIMIT_TOL_RAD = math.radians(0.1)
 RATE_LIMIT_FRACTION = 0.99
 
 _INF = math.inf
+_LARGEST = sys.float_info.max
 #: ``_drain(map(_call, writers, values))`` calls each writer with its value, the loop in C.
 _drain = deque(maxlen=0).extend
 _call = operator.call
@@ -272,10 +274,11 @@ class _AbortLimits:
         alpha_min, alpha_max = _inside_rad(limits.alpha_min_deg, limits.alpha_max_deg)
         _, beta_max = _inside_rad(-limits.beta_max_deg, limits.beta_max_deg)
         rate_max_radps = math.radians(limits.rate_max_dps)
+        box = (alpha_min, alpha_max, beta_max, limits.nz_min_g, limits.nz_max_g,
+               rate_max_radps, limits.alt_min_ft, limits.alt_max_ft, limits.vtrue_min_fps)
+        # finite bounds: an infinite value is never inside the box (the full check says why)
         return cls(limits, rate_max_radps,
-                   (alpha_min, alpha_max, beta_max, limits.nz_min_g, limits.nz_max_g,
-                    rate_max_radps, limits.alt_min_ft, limits.alt_max_ft,
-                    limits.vtrue_min_fps))  # fmt: skip
+                   tuple(max(-_LARGEST, min(_LARGEST, bound)) for bound in box))
 
     def violation(self, truth: list[float]) -> str | None:
         """Why the state ``truth`` (:data:`harness.columns.TRUTH` order) is outside the

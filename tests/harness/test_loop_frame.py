@@ -100,3 +100,13 @@ def test_recording_every_other_frame_records_the_previous_positions() -> None:
     a, b = _fly(every), _fly(other)
     for column in b:  # the same flight: every other row of the full recording
         assert np.array_equal(b[column], a[column][::2], equal_nan=True), column
+
+
+def test_an_infinite_state_is_outside_the_box_even_under_infinite_limits() -> None:
+    abort = _card("nominal").abort.with_envelope(shipped_table().envelope)
+    # limits a card cannot give (the schema wants finite numbers), built around it
+    limits = _AbortLimits.of(abort.model_copy(update={"nz_max_g": math.inf,
+                                                      "alt_max_ft": math.inf}))
+    assert all(math.isfinite(bound) for bound in limits.inside)
+    _, _, _, _, nz_hi, _, _, alt_hi, _ = limits.inside
+    assert math.inf > nz_hi and math.inf > alt_hi  # an infinite nz or altitude: full check
