@@ -388,6 +388,50 @@ class _SurfaceMotion:
         group[:] = np.stack(fields, axis=2).reshape(len(rows), -1)
 
 
+class _RowFinisher:
+    """The recorder's ``finish`` of a closed loop: what its frames leave out of the rows,
+    filled in blocks of rows (the same IEEE operations on the same values as a frame at a
+    time). Apart from the loop, so that the recorder holds no reference back to it.
+
+    Parameters
+    ----------
+    frame_dt_s : float
+        Length of a control frame, s.
+    record_every : int
+        Control frames per recorded row.
+    planned : tuple of (numpy.ndarray, numpy.ndarray) or None
+        The commands and desired responses of every frame, (frames, 3) each, when known
+        ahead (then the rows leave them out).
+    motion : _SurfaceMotion
+        The surface group's finish.
+    """
+
+    def __init__(self, frame_dt_s: float, record_every: int,
+                 planned: tuple[np.ndarray, np.ndarray] | None, motion: _SurfaceMotion) -> None:
+        self._frame_dt_s, self._every, self._planned, self._motion = (
+            frame_dt_s, record_every, planned, motion)
+
+    def finish(self, rows: np.ndarray, first: int) -> None:
+        """Fill the time, the commands and desired responses known ahead and the surface
+        group (:meth:`_SurfaceMotion.finish`) of a block of recorded rows, in place.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            (rows, columns) telemetry rows as the frames recorded them.
+        first : int
+            Index of the first of them among the rows recorded.
+        """
+        frames = np.arange(first, first + len(rows)) * self._every
+        rows[:, 0] = frames * self._frame_dt_s
+        if self._planned is not None:
+            commands, desired = self._planned
+            start = 1 + len(columns.TRUTH) + len(columns.SENSED)
+            rows[:, start:start + 3] = commands[frames]
+            rows[:, start + 3:start + 6] = desired[frames]
+        self._motion.finish(rows)
+
+
 class ClosedLoop:
     """An aircraft, a control law and a timeline, advanced one control frame at a time.
 
@@ -498,11 +542,12 @@ class ClosedLoop:
         self._recorded_previous = not self._motion.derive_previous
         self._pilot = inputs.pilot
         # what the frames do not record, the recorder's finish derives in blocks of rows
+        finisher = _RowFinisher(self.frame_dt_s, self.record_every, self._planned, self._motion)
         derived = [columns.TIME[0].name, *self._motion.derived_columns(self.columns)]
         if self._planned is not None:
             derived += [c.name for c in columns.COMMAND + columns.MODEL]
         self.recorder = Recorder(self.columns, self.frame_count // self.record_every + 1,
-                                 finish=self._finish_rows, derived=derived)
+                                 finish=finisher.finish, derived=derived)
 
     @classmethod
     def from_card(
@@ -667,7 +712,7 @@ class ClosedLoop:
             # one row, group by group in harness.columns.HARNESS order, then the law's
             # internals, the extra signals and the pilot's signals, from the values the frame
             # already read or wrote (surface commands as applied), without the columns
-            # _finish_rows derives; unpacked straight into the recorder (no row list)
+            # _RowFinisher derives; unpacked straight into the recorder (no row list)
             previous, pilot = self._recorded_previous, self._pilot
             ahead = planned is not None  # commands and desired response derived
             self.recorder.append(
@@ -693,28 +738,6 @@ class ClosedLoop:
             if reason is not None:
                 self.abort_reason = reason
                 self.events.append((self.time_s, f"ABORTED: {reason}"))
-
-    def _finish_rows(self, rows: np.ndarray, first: int) -> None:
-        """Fill what the frames left out of a block of recorded rows (the recorder's
-        ``finish``): the time, the commands and desired responses known ahead, the surface
-        group (:meth:`_SurfaceMotion.finish`); the same IEEE operations on the same values
-        as a frame at a time.
-
-        Parameters
-        ----------
-        rows : numpy.ndarray
-            (rows, columns) telemetry rows as the frames recorded them.
-        first : int
-            Index of the first of them among the rows recorded.
-        """
-        frames = np.arange(first, first + len(rows)) * self.record_every
-        rows[:, 0] = frames * self.frame_dt_s
-        if self._planned is not None:
-            commands, desired = self._planned
-            start = 1 + len(columns.TRUTH) + len(columns.SENSED)
-            rows[:, start:start + 3] = commands[frames]
-            rows[:, start + 3:start + 6] = desired[frames]
-        self._motion.finish(rows)
 
     def run(self) -> None:
         """Fly the rest of the run."""
