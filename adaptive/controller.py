@@ -284,15 +284,16 @@ class Controller:
             :data:`adaptive.paper_law.INTERNALS` order (counts and flags as floats).
         """
         return self.frame_values(meas.p_radps, meas.q_radps, meas.r_radps, meas.alpha_rad,
-                                 meas.beta_rad, meas.vtrue_fps, meas.qbar_psf,
+                                 meas.beta_rad, meas.vtrue_fps, meas.qbar_psf, meas.mach,
                                  meas.surface_pos_rad, cmd.p_radps, cmd.q_radps, cmd.r_radps)
 
     def frame_values(self, p_radps: float, q_radps: float, r_radps: float, alpha_rad: float,
-                     beta_rad: float, vtrue_fps: float, qbar_psf: float,
+                     beta_rad: float, vtrue_fps: float, qbar_psf: float, mach: float,
                      surface_pos_rad: Sequence[float], p_cmd_radps: float,
                      q_cmd_radps: float, r_cmd_radps: float) -> list[float]:
-        """:meth:`frame` on plain values: the fields of :class:`Measurements` the law uses
-        and those of :class:`RateCommand`.
+        """:meth:`frame` on plain values: the fields of :class:`Measurements` but the time
+        and those of :class:`RateCommand` (the signature of
+        :meth:`adaptive.law.ValuesLaw.step_values`).
 
         Parameters
         ----------
@@ -304,6 +305,8 @@ class Controller:
             True airspeed, ft/s.
         qbar_psf : float
             Dynamic pressure, lbf/ft^2.
+        mach : float
+            Mach number (not used by the law).
         surface_pos_rad : sequence of float
             Positions of all surfaces, ``SURFACES`` order, rad.
         p_cmd_radps, q_cmd_radps, r_cmd_radps : float

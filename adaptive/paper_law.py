@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from adaptive.allocation import SolverChoices
@@ -186,37 +186,20 @@ class PaperLaw:
         values = self.controller.frame(meas, cmd)  # commands, then INTERNALS in order
         return LawOutput(tuple(values[:_COMMANDS]), tuple(values[_COMMANDS:]))
 
-    def step_values(self, p_radps: float, q_radps: float, r_radps: float, alpha_rad: float,
-                    beta_rad: float, vtrue_fps: float, qbar_psf: float, mach: float,
-                    surface_pos_rad: Sequence[float], p_cmd_radps: float, q_cmd_radps: float,
-                    r_cmd_radps: float) -> list[float]:
-        """:meth:`step` on plain values (:class:`adaptive.law.ValuesLaw`).
-
-        Parameters
-        ----------
-        p_radps, q_radps, r_radps : float
-            Measured body rates, rad/s.
-        alpha_rad, beta_rad : float
-            Angle of attack and sideslip, rad.
-        vtrue_fps : float
-            True airspeed, ft/s.
-        qbar_psf : float
-            Dynamic pressure, lbf/ft^2.
-        mach : float
-            Mach number (not used by the law).
-        surface_pos_rad : sequence of float
-            Positions of all surfaces, ``SURFACES`` order, rad.
-        p_cmd_radps, q_cmd_radps, r_cmd_radps : float
-            Pilot rate commands, rad/s.
+    @property
+    def step_values(self) -> Callable[..., list[float]]:
+        """:meth:`step` on plain values (:class:`adaptive.law.ValuesLaw`): the controller's
+        :meth:`~adaptive.controller.Controller.frame_values` itself, so that a frame calls
+        no method of the law in between.
 
         Returns
         -------
-        list of float
-            The surface commands, then :data:`INTERNALS` in order.
+        callable
+            ``step_values(p_radps, q_radps, r_radps, alpha_rad, beta_rad, vtrue_fps,
+            qbar_psf, mach, surface_pos_rad, p_cmd_radps, q_cmd_radps, r_cmd_radps)``: the
+            surface commands, then :data:`INTERNALS` in order, in one list.
         """
-        return self.controller.frame_values(p_radps, q_radps, r_radps, alpha_rad, beta_rad,
-                                            vtrue_fps, qbar_psf, surface_pos_rad,
-                                            p_cmd_radps, q_cmd_radps, r_cmd_radps)
+        return self.controller.frame_values
 
 
 def paper_config(dt_s: float, params: Mapping[str, Any]) -> ControllerConfig:
