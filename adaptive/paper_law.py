@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from adaptive.allocation import SolverChoices
@@ -185,6 +185,21 @@ class PaperLaw:
         """
         values = self.controller.frame(meas, cmd)  # commands, then INTERNALS in order
         return LawOutput(tuple(values[:_COMMANDS]), tuple(values[_COMMANDS:]))
+
+    @property
+    def step_values(self) -> Callable[..., list[float]]:
+        """:meth:`step` on plain values (:class:`adaptive.law.ValuesLaw`): the controller's
+        :meth:`~adaptive.controller.Controller.frame_values` itself, so that a frame calls
+        no method of the law in between.
+
+        Returns
+        -------
+        callable
+            ``step_values(p_radps, q_radps, r_radps, alpha_rad, beta_rad, vtrue_fps,
+            qbar_psf, mach, surface_pos_rad, p_cmd_radps, q_cmd_radps, r_cmd_radps)``: the
+            surface commands, then :data:`INTERNALS` in order, in one list.
+        """
+        return self.controller.frame_values
 
 
 def paper_config(dt_s: float, params: Mapping[str, Any]) -> ControllerConfig:

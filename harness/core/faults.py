@@ -9,7 +9,7 @@ catalog; nothing reaches the plant around the tree.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -431,6 +431,10 @@ def post_trim_writes(card: Card, seed: int) -> tuple[PropertyWrite, ...]:
     return tuple(writes)
 
 
+#: What :meth:`FaultTimeline.apply` returns in a frame where nothing takes effect.
+_NOTHING_DUE: tuple[TimelineEvent, ...] = ()
+
+
 class FaultTimeline:
     """A card's faults and disturbances as timed property writes.
 
@@ -451,11 +455,13 @@ class FaultTimeline:
         self._next = 0
         frame_t_s = card.frame_times_s()
         moments = card.disturbance_moments_lbsft(frame_t_s, seed=seed)
-        self._disturbance = {
-            axis: np.ascontiguousarray(moments[axis]) for axis in props.AXES if card.disturbances
-        }
+        # per axis, the moment of every frame as floats (the same doubles), written each frame
+        self._disturbance = [
+            (props.disturbance_lbsft[axis], np.asarray(moments[axis], dtype=float).tolist())
+            for axis in props.AXES if card.disturbances
+        ]  # fmt: skip
 
-    def apply(self, frame: int, time_s: float, write: Writer) -> list[TimelineEvent]:
+    def apply(self, frame: int, time_s: float, write: Writer) -> Sequence[TimelineEvent]:
         """Apply the events due at ``time_s`` and the disturbance moments of ``frame``.
 
         Parameters
@@ -470,9 +476,12 @@ class FaultTimeline:
 
         Returns
         -------
-        list of TimelineEvent
+        sequence of TimelineEvent
             The events that took effect in this frame.
         """
+        if not self._disturbance and (self._next == len(self.events)
+                                      or time_s + _TIME_EPS_S < self.events[self._next].time_s):
+            return _NOTHING_DUE  # the common frame: nothing to write
         due = []
         while (
             self._next < len(self.events) and self.events[self._next].time_s <= time_s + _TIME_EPS_S
@@ -482,9 +491,9 @@ class FaultTimeline:
                 write(w.prop, w.value)
             due.append(event)
             self._next += 1
-        for axis, moment in self._disturbance.items():
-            if frame < moment.shape[0]:
-                write(props.disturbance_lbsft[axis], float(moment[frame]))
+        for prop, moments in self._disturbance:
+            if frame < len(moments):
+                write(prop, moments[frame])
         return due
 
 

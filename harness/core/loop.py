@@ -18,6 +18,8 @@ passes ``law=`` (see :mod:`adaptive.law`).
 from __future__ import annotations
 
 import math
+import operator
+import sys
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from adaptive.law import ControlLaw, InformedLaw
+from adaptive.law import ControlLaw, InformedLaw, ValuesLaw
 from adaptive.types import Measurements, RateCommand
 from aircraft.table import shipped_table
 from harness import columns
@@ -47,6 +49,12 @@ POSITION_LIMIT_TOL_RAD = math.radians(0.1)
 #: A surface that moved at least this fraction of its rate limit over a frame counts as
 #: rate-limited (JSBSim's rate limit holds it at exactly the limit).
 RATE_LIMIT_FRACTION = 0.99
+
+_INF = math.inf
+_LARGEST = sys.float_info.max
+#: ``_drain(map(_call, writers, values))`` calls each writer with its value, the loop in C.
+_drain = deque(maxlen=0).extend
+_call = operator.call
 
 #: Where the air data the law is told are in a truth row (:data:`harness.columns.TRUTH`).
 _VTRUE, _QBAR, _MACH = (columns.column_names(columns.TRUTH).index(name)
@@ -139,13 +147,14 @@ class PilotInputs:
                              sim.node(props.pedal_norm)]  # fmt: skip
         self._write_sticks = [n.set_double_value for n in self._stick_nodes]
         self._write_rates = [sim.node(props.rate_cmd_radps[a]).set_double_value for a in AXES]
+        self._write_inputs = self._write_sticks + self._write_rates  # sticks, then rates
         self._rows: list[list[float]] = []
         self._rates_radps = np.zeros((0, 3))
-        if not live:  # per frame: rate commands (p, q, r) and sticks (lat, lon, pedal)
+        if not live:  # per frame: sticks (lat, lon, pedal) and rate commands (p, q, r)
             t_s = card.frame_times_s()
             self._rates_radps = np.stack(card.rate_commands_radps(t_s), axis=1)
             sticks = np.stack(card.stick_inputs_norm(t_s), axis=1)
-            self._rows = np.concatenate([self._rates_radps, sticks], axis=1).tolist()
+            self._rows = np.concatenate([sticks, self._rates_radps], axis=1).tolist()
         if card.pilot is not None:
             self._bind_pilot(card.pilot, card, sim)
 
@@ -158,7 +167,7 @@ class PilotInputs:
                                        card.attitude_commands_deg(card.frame_times_s()))
         gradients = card.command_gradients
         pitch = settings.axis == "pitch"
-        self._pilot_columns = (1, 4) if pitch else (0, 3)  # (rate, stick) in a row
+        self._pilot_columns = (4, 1) if pitch else (3, 0)  # (rate, stick) in a row
         self._pilot_gradient_radps = math.radians(gradients.pitch_dps if pitch
                                                   else gradients.roll_dps)
         self._write_pilot = [sim.node(c.prop, create=True).set_double_value
@@ -197,8 +206,9 @@ class PilotInputs:
         row[rate_at] = self._pilot_gradient_radps * stick
         return row
 
-    def rate_command(self, frame: int) -> RateCommand:
-        """The rate command of a frame (written into the tree with the sticks).
+    def rate_command_radps(self, frame: int) -> tuple[float, float, float]:
+        """The roll, pitch and yaw rate commands of a frame, rad/s (written into the tree
+        with the sticks).
 
         Parameters
         ----------
@@ -207,26 +217,20 @@ class PilotInputs:
 
         Returns
         -------
-        RateCommand
+        tuple of 3 float
         """
         if self.live:
             lat, lon, ped = [n.get_double_value() for n in self._stick_nodes]
             rates = stick_to_rate_commands_radps(lat, lon, ped, self._gradients)
             p, q, r = (float(v) for v in rates)
-        else:
-            row = self._rows[min(frame, len(self._rows) - 1)]
-            if self.pilot is not None:
-                row = self._with_pilot(self.pilot, frame, row)
-            p, q, r, lat, lon, ped = row
-            write_lat, write_lon, write_ped = self._write_sticks
-            write_lat(lat)
-            write_lon(lon)
-            write_ped(ped)
-        write_p, write_q, write_r = self._write_rates
-        write_p(p)
-        write_q(q)
-        write_r(r)
-        return RateCommand(p, q, r)
+            _drain(map(_call, self._write_rates, (p, q, r)))
+            return p, q, r
+        row = self._rows[min(frame, len(self._rows) - 1)]
+        if self.pilot is not None:
+            row = self._with_pilot(self.pilot, frame, row)
+        _drain(map(_call, self._write_inputs, row))
+        _lat, _lon, _ped, p, q, r = row
+        return p, q, r
 
 
 def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str | None:
@@ -242,16 +246,39 @@ def _trim_outside_tolerance(card: Card, trim: TrimResult, psi_rad: float) -> str
     return None
 
 
+def _inside_rad(low_deg: float, high_deg: float) -> tuple[float, float]:
+    """Angles in rad, ``low`` to ``high``, whose :func:`math.degrees` lies in ``[low_deg,
+    high_deg]``: every angle between them does too, as ``degrees`` (one rounded product) is
+    monotonic, so a check in rad against them decides as the check in degrees would."""
+    low, high = math.radians(low_deg), math.radians(high_deg)
+    while math.degrees(low) < low_deg:
+        low = math.nextafter(low, math.inf)
+    while math.degrees(high) > high_deg:
+        high = math.nextafter(high, -math.inf)
+    return low, high
+
+
 @dataclass(frozen=True)
 class _AbortLimits:
     """A card's abort limits, checked against the truth values of one frame."""
 
     limits: AbortLimits
     rate_max_radps: float
+    #: Bounds inside which :meth:`violation` finds nothing (alpha and sideslip in rad,
+    #: :func:`_inside_rad`): ``(alpha_min, alpha_max, beta_max, nz_min, nz_max, rate_max,
+    #: alt_min, alt_max, vtrue_min)``; a frame inside them needs no further check.
+    inside: tuple[float, ...]
 
     @classmethod
     def of(cls, limits: AbortLimits) -> _AbortLimits:
-        return cls(limits, math.radians(limits.rate_max_dps))
+        alpha_min, alpha_max = _inside_rad(limits.alpha_min_deg, limits.alpha_max_deg)
+        _, beta_max = _inside_rad(-limits.beta_max_deg, limits.beta_max_deg)
+        rate_max_radps = math.radians(limits.rate_max_dps)
+        box = (alpha_min, alpha_max, beta_max, limits.nz_min_g, limits.nz_max_g,
+               rate_max_radps, limits.alt_min_ft, limits.alt_max_ft, limits.vtrue_min_fps)
+        # finite bounds: an infinite value is never inside the box (the full check says why)
+        return cls(limits, rate_max_radps,
+                   tuple(max(-_LARGEST, min(_LARGEST, bound)) for bound in box))
 
     def violation(self, truth: list[float]) -> str | None:
         """Why the state ``truth`` (:data:`harness.columns.TRUTH` order) is outside the
@@ -285,10 +312,11 @@ class _SurfaceMotion:
     """Per-surface rate over the last frame and 0/1 flags for sitting at a position limit
     and moving at the rate limit (the plant's actuator limits, from the derivative table).
 
-    A frame records its surface group as the commands, the positions and the positions of
-    the frame before (:attr:`previous`), then :attr:`unset` for the rest of the group;
-    :meth:`finish` turns blocks of such rows into the telemetry's surface columns, a whole
-    block at a time (the same IEEE operations as one value at a time).
+    A frame records its surface group's commands and positions, and the positions of the
+    frame before (:attr:`previous`) unless every frame is recorded (``derive_previous``:
+    then they are the row before's); the rest of the group is left to :meth:`finish`, which
+    turns blocks of such rows into the telemetry's surface columns, a whole block at a time
+    (the same IEEE operations as one value at a time).
 
     Parameters
     ----------
@@ -298,10 +326,12 @@ class _SurfaceMotion:
         The surfaces' positions at the start (the origin of the first frame's rates), rad.
     first_column : int
         Index of the surface group's first column in a telemetry row.
+    derive_previous : bool
+        Every frame is recorded: the previous positions are taken from the rows.
     """
 
     def __init__(self, frame_dt_s: float, positions_rad: Sequence[float],
-                 first_column: int) -> None:
+                 first_column: int, *, derive_previous: bool = False) -> None:
         table = shipped_table().actuators
         actuators = [table[s] for s in SURFACES]
         self._inv_dt = 1.0 / frame_dt_s
@@ -309,13 +339,24 @@ class _SurfaceMotion:
         self._high = np.array([a.max_rad - POSITION_LIMIT_TOL_RAD for a in actuators])
         self._step = np.array([RATE_LIMIT_FRACTION * a.rate_radps * frame_dt_s
                                for a in actuators])  # fmt: skip
+        self._first = first_column
         self._columns = slice(first_column,
                               first_column + len(SURFACES) * len(columns.SURFACE_FIELDS))
+        #: Whether the frames leave the previous positions to :meth:`finish`.
+        self.derive_previous = derive_previous
         #: Positions of the frame before, rad (the origin of this frame's rates).
         self.previous: list[float] = list(positions_rad)
-        #: What a frame records in the rest of its surface group (filled by :meth:`finish`).
-        self.unset: tuple[float, ...] = (0.0,) * (len(SURFACES)
-                                                  * (len(columns.SURFACE_FIELDS) - 3))
+        # the origin of the rates of the next block of rows, when derived
+        self._origin = np.array(positions_rad, dtype=float)
+
+    def derived_columns(self, names: Sequence[Column]) -> list[str]:
+        """The columns of a row (``names``, the recorder's) whose places in the surface
+        group the frames do not fill: the previous positions when derived, the rest of the
+        group always (as the rows are recorded, before :meth:`finish`)."""
+        n = len(SURFACES)
+        start = 2 * n if self.derive_previous else 3 * n
+        first = self._first
+        return [c.name for c in names[first + start:first + n * len(columns.SURFACE_FIELDS)]]
 
     def advance(self, positions_rad: list[float]) -> None:
         """This frame's positions become the origin of the next frame's rates."""
@@ -323,23 +364,72 @@ class _SurfaceMotion:
 
     def finish(self, rows: np.ndarray) -> None:
         """Turn the surface groups of recorded rows (commands, positions, previous
-        positions, unset) into :data:`harness.columns.SURFACE_FIELDS` per surface: command,
-        position, rate over the frame, at a position limit, at the rate limit (flags as
-        0/1), in place.
+        positions or nothing, nothing) into :data:`harness.columns.SURFACE_FIELDS` per
+        surface: command, position, rate over the frame, at a position limit, at the rate
+        limit (flags as 0/1), in place.
 
         Parameters
         ----------
         rows : numpy.ndarray
-            (rows, columns) telemetry rows as the frames recorded them.
+            (rows, columns) telemetry rows as the frames recorded them, every row once and
+            in order.
         """
         group = rows[:, self._columns]
         n = len(SURFACES)
         commands, positions, previous = group[:, :n], group[:, n:2 * n], group[:, 2 * n:3 * n]
+        if self.derive_previous and len(rows):
+            previous[0] = self._origin
+            previous[1:] = positions[:-1]
+            self._origin = positions[-1].copy()
         move = positions - previous
         fields = (commands, positions, move * self._inv_dt,
                   (positions <= self._low) | (positions >= self._high),
                   np.abs(move) >= self._step)  # fmt: skip
         group[:] = np.stack(fields, axis=2).reshape(len(rows), -1)
+
+
+class _RowFinisher:
+    """The recorder's ``finish`` of a closed loop: what its frames leave out of the rows,
+    filled in blocks of rows (the same IEEE operations on the same values as a frame at a
+    time). Apart from the loop, so that the recorder holds no reference back to it.
+
+    Parameters
+    ----------
+    frame_dt_s : float
+        Length of a control frame, s.
+    record_every : int
+        Control frames per recorded row.
+    planned : tuple of (numpy.ndarray, numpy.ndarray) or None
+        The commands and desired responses of every frame, (frames, 3) each, when known
+        ahead (then the rows leave them out).
+    motion : _SurfaceMotion
+        The surface group's finish.
+    """
+
+    def __init__(self, frame_dt_s: float, record_every: int,
+                 planned: tuple[np.ndarray, np.ndarray] | None, motion: _SurfaceMotion) -> None:
+        self._frame_dt_s, self._every, self._planned, self._motion = (
+            frame_dt_s, record_every, planned, motion)
+
+    def finish(self, rows: np.ndarray, first: int) -> None:
+        """Fill the time, the commands and desired responses known ahead and the surface
+        group (:meth:`_SurfaceMotion.finish`) of a block of recorded rows, in place.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            (rows, columns) telemetry rows as the frames recorded them.
+        first : int
+            Index of the first of them among the rows recorded.
+        """
+        frames = np.arange(first, first + len(rows)) * self._every
+        rows[:, 0] = frames * self._frame_dt_s
+        if self._planned is not None:
+            commands, desired = self._planned
+            start = 1 + len(columns.TRUTH) + len(columns.SENSED)
+            rows[:, start:start + 3] = commands[frames]
+            rows[:, start + 3:start + 6] = desired[frames]
+        self._motion.finish(rows)
 
 
 class ClosedLoop:
@@ -416,6 +506,9 @@ class ClosedLoop:
         #: The law's ``on_fault`` on the informed track, None on the passive one.
         self._on_fault = law.on_fault if informed and isinstance(law, InformedLaw) else None
         self._abort_limits = _AbortLimits.of(abort)
+        #: The law's ``step_values`` when it has one (:class:`adaptive.law.ValuesLaw`).
+        self._step_values = law.step_values if isinstance(law, ValuesLaw) else None
+        self._inside = self._abort_limits.inside
         self._bind_nodes(extra_signals)
         trim_cmd = tuple(n.get_double_value() for n in self._cmd_nodes)
         whole_frames, self._delay_steps = divmod(
@@ -428,11 +521,15 @@ class ClosedLoop:
         # the desired response to commands known ahead (a card's shapes) is integrated once,
         # before the flight; to live sticks, frame by frame
         planned = inputs.planned_commands_radps(self.frame_count)
+        #: The commands and desired responses of every frame when known ahead, else None.
+        self._planned: tuple[np.ndarray, np.ndarray] | None = (
+            None if planned is None else (planned, response.trajectory_radps(planned)))
         self._desired: list[list[float]] | None = (
-            None if planned is None else response.trajectory_radps(planned).tolist())
+            None if self._planned is None else self._planned[1].tolist())
         self._motion = _SurfaceMotion(self.frame_dt_s,
                                       [read() for read in self._read_positions],
-                                      len(columns.HARNESS) - len(columns.SURFACE))
+                                      len(columns.HARNESS) - len(columns.SURFACE),
+                                      derive_previous=self.record_every == 1)
         self.columns: tuple[Column, ...] = (
             columns.HARNESS
             + tuple(Column(s.name, s.unit, s.description, s.integer) for s in law.internals)
@@ -440,8 +537,17 @@ class ClosedLoop:
                     for name in extra_signals)
             + (columns.PILOT if inputs.pilot is not None else ())
         )  # fmt: skip
+        #: Whether a row records the previous positions (not every frame recorded); the
+        #: pilot, whose signals a row records.
+        self._recorded_previous = not self._motion.derive_previous
+        self._pilot = inputs.pilot
+        # what the frames do not record, the recorder's finish derives in blocks of rows
+        finisher = _RowFinisher(self.frame_dt_s, self.record_every, self._planned, self._motion)
+        derived = [columns.TIME[0].name, *self._motion.derived_columns(self.columns)]
+        if self._planned is not None:
+            derived += [c.name for c in columns.COMMAND + columns.MODEL]
         self.recorder = Recorder(self.columns, self.frame_count // self.record_every + 1,
-                                 finish=self._motion.finish)
+                                 finish=finisher.finish, derived=derived)
 
     @classmethod
     def from_card(
@@ -540,6 +646,8 @@ class ClosedLoop:
         self._read_positions = [n.get_double_value for n in self._pos_nodes]
         self._cmd_nodes = [node(props.surface[s].cmd_rad) for s in CONTROLLED_SURFACES]
         self._write_cmd = [n.set_double_value for n in self._cmd_nodes]
+        self._commands = len(self._write_cmd)
+        self._set, self._step = self.sim.set, self.sim.step
         self._read_scheduled_cmd = [node(props.surface[s].cmd_rad).get_double_value
                                     for s in SURFACES[len(CONTROLLED_SURFACES):]]
         self._write_model = [node(c.prop, create=True).set_double_value for c in columns.MODEL]
@@ -548,6 +656,10 @@ class ClosedLoop:
                                  for s in self.law.internals]  # fmt: skip
         self._read_extra = [node(getattr(props, name)).get_double_value
                             for name in extra_signals]
+        # what a frame reads before the law and writes after it, each in one pass
+        self._read_measured = self._read_sensed + self._read_positions
+        self._sensors = len(self._read_sensed)
+        self._write_frame = self._write_cmd + self._write_internals + self._write_model
 
     # --- one frame ----------------------------------------------------------------------
     def step_frame(self) -> None:
@@ -556,79 +668,82 @@ class ClosedLoop:
         if self.abort_reason is not None or frame >= self.frame_count:
             return
         t_s = frame * self.frame_dt_s
-        for event in self.timeline.apply(frame, t_s, self.sim.set):
+        for event in self.timeline.apply(frame, t_s, self._set):
             self.events.append((t_s, event.text))
             if self._on_fault is not None and event.notice is not None:
                 self._on_fault(event.notice)
-        cmd = self.inputs.rate_command(frame)
-        sensed = [read() for read in self._read_sensed]
-        positions = [read() for read in self._read_positions]
+        command = self.inputs.rate_command_radps(frame)
+        measured = list(map(_call, self._read_measured))  # sensors, then surface positions
+        sensed, positions = measured[:self._sensors], measured[self._sensors:]
         # air data: the truth read after the last step (nothing between changes it)
         truth = self._truth
         vt, qbar, mach = truth[_VTRUE], truth[_QBAR], truth[_MACH]
-        # positional, in field order (time_s, p, q, r, alpha, beta, vtrue, qbar, mach,
-        # surface positions): measurably cheaper than keywords per frame
-        out = self.law.step(Measurements(t_s, *sensed, vt, qbar, mach, tuple(positions)), cmd)
-        applied = out.surface_cmd_rad
+        step_values = self._step_values
+        if step_values is not None:
+            values = step_values(*sensed, vt, qbar, mach, positions, *command)
+            applied, internals = values[:self._commands], values[self._commands:]
+        else:
+            # positional, in field order (time_s, p, q, r, alpha, beta, vtrue, qbar, mach,
+            # surface positions): measurably cheaper than keywords per frame
+            out = self.law.step(Measurements(t_s, *sensed, vt, qbar, mach, tuple(positions)),
+                                RateCommand(*command))
+            applied, internals = out.surface_cmd_rad, out.internals
         # a sum is finite only when every term is (one check per frame, not six)
-        if len(applied) != len(self._write_cmd) or not math.isfinite(sum(applied)):
-            self.abort_reason = _bad_command(applied, len(self._write_cmd))
+        if len(applied) != self._commands or not math.isfinite(sum(applied)):
+            self.abort_reason = _bad_command(applied, self._commands)
             self.events.append((t_s, f"ABORTED: {self.abort_reason}"))
             return
+        if len(internals) != len(self._write_internals):
+            raise ValueError(f"the law returned {len(internals)} internals, expected "
+                             f"{len(self._write_internals)} (its internals)")
         if self._delayed:
             self._delayed.append(applied)
             applied = self._delayed.popleft()
         held_steps = self._delay_steps
         if held_steps:  # the previous command still reaches the actuators for a part frame
-            for write, value in zip(self._write_cmd, self._held, strict=True):
-                write(value)
+            _drain(map(_call, self._write_cmd, self._held))
             self.sim.step(held_steps)
             self._held = applied
-        for write, value in zip(self._write_cmd, applied, strict=True):
-            write(value)
-        internals = out.internals
-        for write, value in zip(self._write_internals, internals, strict=True):
-            write(value)
-        command = (cmd.p_radps, cmd.q_radps, cmd.r_radps)
         planned = self._desired
         desired = self.response.rates_radps() if planned is None else planned[frame]
-        for write, value in zip(self._write_model, desired, strict=True):
-            write(value)
+        # surface commands, the law's internals, the desired response: one pass in C
+        _drain(map(_call, self._write_frame, [*applied, *internals, *desired]))
         if frame % self.record_every == 0:
-            self._record(t_s, truth, sensed, command, desired, positions, applied, internals)
-        self._motion.advance(positions)
+            # one row, group by group in harness.columns.HARNESS order, then the law's
+            # internals, the extra signals and the pilot's signals, from the values the frame
+            # already read or wrote (surface commands as applied), without the columns
+            # _RowFinisher derives; unpacked straight into the recorder (no row list)
+            previous, pilot = self._recorded_previous, self._pilot
+            ahead = planned is not None  # commands and desired response derived
+            self.recorder.append(
+                *truth, *sensed, *(() if ahead else command), *(() if ahead else desired),
+                *applied, *map(_call, self._read_scheduled_cmd), *positions,
+                *(self._motion.previous if previous else ()), *internals,
+                *map(_call, self._read_extra), *(pilot.values() if pilot is not None else ()))
+        if self._recorded_previous:
+            self._motion.advance(positions)
         if planned is None:
             self.response.advance(command)
-        self.sim.step(self.steps_per_frame - held_steps)
+        self._step(self.steps_per_frame - held_steps)
         self.frame = frame + 1
-        self._truth = truth = [read() for read in self._read_truth]
-        reason = self._abort_limits.violation(truth)
-        if reason is not None:
-            self.abort_reason = reason
-            self.events.append((self.time_s, f"ABORTED: {reason}"))
-
-    def _record(self, t_s: float, truth: list[float], sensed: list[float],
-                command: tuple[float, ...], desired: Sequence[float], positions: list[float],
-                applied: tuple[float, ...], internals: tuple[float, ...]) -> None:
-        """One row, group by group in :data:`harness.columns.HARNESS` order, then the
-        law's internals, the extra signals and the pilot's signals, from the values the
-        frame already read or wrote (surface commands as applied; the surface group as
-        :class:`_SurfaceMotion` finishes it)."""
-        motion = self._motion
-        row = [t_s, *truth, *sensed, *command, *desired, *applied,
-               *[read() for read in self._read_scheduled_cmd], *positions, *motion.previous,
-               *motion.unset, *internals]
-        if self._read_extra:
-            row += [read() for read in self._read_extra]
-        pilot = self.inputs.pilot
-        if pilot is not None:
-            row += pilot.values()
-        self.recorder.append(row)
+        self._truth = truth = list(map(_call, self._read_truth))
+        # inside the limits' box nothing is violated: the full check only outside it
+        a_lo, a_hi, b_hi, nz_lo, nz_hi, w_hi, alt_lo, alt_hi, vt_lo = self._inside
+        p, q, r, alpha, beta, phi, theta, _psi, alt, _mach, vt, _qbar, nz = truth[:13]
+        if not (a_lo <= alpha <= a_hi and -b_hi <= beta <= b_hi and nz_lo <= nz <= nz_hi
+                and -w_hi <= p <= w_hi and -w_hi <= q <= w_hi and -w_hi <= r <= w_hi
+                and alt_lo <= alt <= alt_hi and vt_lo <= vt < _INF
+                and -_INF < phi < _INF and -_INF < theta < _INF):
+            reason = self._abort_limits.violation(truth)
+            if reason is not None:
+                self.abort_reason = reason
+                self.events.append((self.time_s, f"ABORTED: {reason}"))
 
     def run(self) -> None:
         """Fly the rest of the run."""
-        while not self.done:
-            self.step_frame()
+        step_frame = self.step_frame
+        while self.abort_reason is None and self.frame < self.frame_count:  # not done
+            step_frame()
 
 
 def card_loop_parts(
