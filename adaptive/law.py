@@ -276,8 +276,30 @@ class ValuesLaw(Protocol):
                     surface_pos_rad: Sequence[float], p_cmd_radps: float, q_cmd_radps: float,
                     r_cmd_radps: float) -> list[float]:
         """One frame, as :meth:`ControlLaw.step` of the same :class:`Measurements` (the
-        time aside) and :class:`RateCommand` computes it: the surface commands, then the
-        internals, in one list."""
+        time aside) and :class:`RateCommand` computes it.
+
+        Parameters
+        ----------
+        p_radps, q_radps, r_radps : float
+            Measured body rates, rad/s.
+        alpha_rad, beta_rad : float
+            Angle of attack and sideslip, rad.
+        vtrue_fps : float
+            True airspeed, ft/s.
+        qbar_psf : float
+            Dynamic pressure, lbf/ft^2.
+        mach : float
+            Mach number.
+        surface_pos_rad : sequence of float
+            Positions of all surfaces, in the order of :class:`Measurements`, rad.
+        p_cmd_radps, q_cmd_radps, r_cmd_radps : float
+            The pilot's rate commands, rad/s.
+
+        Returns
+        -------
+        list of float
+            The surface commands, then the internals, in one list.
+        """
         ...
 
 
