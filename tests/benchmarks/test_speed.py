@@ -9,7 +9,7 @@ Compare with the committed baseline (``docs/speed.md`` says how it was measured)
 
     pytest tests/benchmarks tests/adaptive/test_bench_controller.py -k bench -m '' \
         --benchmark-enable --benchmark-storage=file://tests/benchmarks \
-        --benchmark-compare=0003 --benchmark-compare-fail=median:25%
+        --benchmark-compare=0004 --benchmark-compare-fail=median:25%
 
 Without ``--benchmark-enable`` each benchmark runs once, as a check that it still works;
 the two here fly whole 60 s cards, so they are also marked slow.
