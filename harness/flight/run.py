@@ -215,15 +215,10 @@ def _write_verdict(
 ) -> None:
     write_json(out_dir / METRICS_FILE, metrics)
     if plots and tel is not None and len(tel.get("time_s", ())):
-        write_run_plots(out_dir, tel, surface_limits_deg(), card.timeline_windows_s(),
-                        _plot_title(card, title),
+        title = title or f"{card.name} ({card.controller.label})"
+        write_run_plots(out_dir, tel, surface_limits_deg(), card.timeline_windows_s(), title,
                         error_limits(metrics.get("criteria") or []),
                         (metrics.get("envelope") or {}).get("excursions") or (), plotter)
-
-
-def _plot_title(card: Card, title: str | None) -> str:
-    """The plots' title: ``title``, else the card's name and its controller."""
-    return title or f"{card.name} ({card.controller.label})"
 
 
 def _write_margins(out_dir: Path, card: Card, metrics: Mapping[str, Any]) -> None:
@@ -348,11 +343,6 @@ def keep_and_judge(
         When the folder cannot be created or cleared of an earlier run's files.
     """
     if out_dir is not None:
-        if plotter is not None and plots and tel is not None and full_telemetry is None:
-            # the figures the verdict does not change are made while the flight is written
-            # and judged (harness.report.plots.RunPlotter)
-            plotter.send_flight(Path(out_dir), tel, surface_limits_deg(),
-                                card.timeline_windows_s(), _plot_title(card, title))
         fault_log = {"fault_windows_s": card.timeline_windows_s(),
                      "events": flight.get("events") or []}
         out_dir = write_flight(out_dir, card, tel, fault_log, error_text=error_text,

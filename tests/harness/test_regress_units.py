@@ -580,41 +580,21 @@ def test_run_plots_drawn_in_two_processes_are_those_drawn_in_one(tmp_path: Path)
 
 
 _PLOTTER_SCRIPT = """
-import os, select, signal, sys
+import os, signal, sys
 from pathlib import Path
 import numpy as np
 from harness.report.plots import RunPlotter, surface_limits_deg, write_run_plots
 
 out = Path(sys.argv[1])
 tel = dict(np.load(out / "tel.npz"))
-flight = (tel, surface_limits_deg(), {"fault": (2.0, 5.0)}, "t")
-args = (*flight, {"true-model": {"roll": 1.0}}, [{"start_s": 3.0, "end_s": 4.0}])
-
-
-def ready(plotter):  # its figures are made: it reads what it is sent
-    select.select([plotter._ready_fd], [], [])
-    return plotter
-
-
+args = (tel, surface_limits_deg(), {"fault": (2.0, 5.0)}, "t", {"true-model": {"roll": 1.0}},
+        [{"start_s": 3.0, "end_s": 4.0}])
 with RunPlotter.start() as plotter:
     assert plotter._pid is not None  # two processors, fork, one thread: it runs
     write_run_plots(out / "plotter", *args, plotter=plotter)
 with RunPlotter.start() as plotter:  # a plotter that died: this process draws
     os.kill(plotter._pid, signal.SIGKILL)
     write_run_plots(out / "killed", *args, plotter=plotter)
-with ready(RunPlotter.start()) as plotter:  # sent the flight ahead of its verdict
-    plotter.send_flight(out / "ahead", *flight)
-    assert plotter._flight is not None
-    write_run_plots(out / "ahead", *args, plotter=plotter)
-with ready(RunPlotter.start()) as plotter:  # sent the flight ahead, then died
-    plotter.send_flight(out / "ahead-killed", *flight)
-    os.kill(plotter._pid, signal.SIGKILL)
-    write_run_plots(out / "ahead-killed", *args, plotter=plotter)
-with ready(RunPlotter.start()) as plotter:  # sent another flight ahead: this process draws
-    plotter.send_flight(out / "other", *flight[:3], "another title")
-    write_run_plots(out / "other", *args, plotter=plotter)
-with ready(RunPlotter.start()) as plotter:  # a flight and no verdict: it writes nothing
-    plotter.send_flight(out / "no-verdict", *flight)
 with RunPlotter.start() as plotter:  # sent nothing: it is ended, having written nothing
     pid = plotter._pid
 try:
@@ -636,8 +616,7 @@ def test_run_plots_drawn_by_a_plotter_started_before_the_flight_are_those_drawn_
     tel = _telemetry(900, 1.1)
     args = (tel, surface_limits_deg(), {"fault": (2.0, 5.0)}, "t", {"true-model": {"roll": 1.0}},
             [{"start_s": 3.0, "end_s": 4.0}])
-    drawn = ("plotter", "killed", "ahead", "ahead-killed", "other")
-    for name in ("here", *drawn, "no-verdict"):
+    for name in ("here", "plotter", "killed"):
         (tmp_path / name).mkdir()
     write_run_plots(tmp_path / "here", *args)
     np.savez(tmp_path / "tel.npz", **tel)
@@ -647,9 +626,8 @@ def test_run_plots_drawn_by_a_plotter_started_before_the_flight_are_those_drawn_
     assert (proc.returncode, proc.stdout.strip()) == (0, "reaped"), proc.stderr[-2000:]
     for name in RUN_PLOT_FILES:
         here = matplotlib.image.imread(tmp_path / "here" / name)
-        for other in drawn:
+        for other in ("plotter", "killed"):
             np.testing.assert_array_equal(here, matplotlib.image.imread(tmp_path / other / name))
-    assert list((tmp_path / "no-verdict").iterdir()) == []
 
 
 def _paper_run(run_id: str, paper_passed: bool, verdict: str) -> dict[str, Any]:
