@@ -198,9 +198,7 @@ def exit_without_collecting() -> None:
     0.1 to 0.2 s frozen (on a shared 2-core machine, each process's exit timed from outside,
     four exits). A suite's parent waits for its workers' exit before its own. Frozen objects
     are still freed when their last reference goes; only reference cycles left at exit are
-    not, and the operating system reclaims a finished process's memory anyway (the pattern
-    of Instagram's "Dismissing Python Garbage Collection at Instagram", 2017, which ended its
-    workers with ``os._exit`` for the same reason).
+    not, and the operating system reclaims a finished process's memory anyway.
     """
     atexit.unregister(gc.freeze)  # once, however often it is asked for
     atexit.register(gc.freeze)
