@@ -311,6 +311,23 @@ def quaternion_from_euler(
     )
 
 
+def yaw_within_pi(psi_rad: float) -> float:
+    """Yaw in [-pi, pi], as MAVLink's ATTITUDE.yaw is defined (common.xml: "Yaw angle
+    (-pi..+pi)"); JSBSim's ``attitude/psi-rad`` runs from 0 to 2 pi.
+
+    Parameters
+    ----------
+    psi_rad : float
+        Heading, rad, any turn.
+
+    Returns
+    -------
+    float
+        The same direction, rad, in [-pi, pi]; NaN stays NaN.
+    """
+    return math.remainder(psi_rad, math.tau)
+
+
 def _finite(x: float, default: float = 0.0) -> float:
     return x if math.isfinite(x) else default
 
@@ -454,7 +471,7 @@ def build(
     boot_ms = snap.boot_us // 1000
     if msg_id == M.MAVLINK_MSG_ID_ATTITUDE:
         yield mav.attitude_encode(
-            boot_ms, v["phi_rad"], v["theta_rad"], v["psi_rad"],
+            boot_ms, v["phi_rad"], v["theta_rad"], yaw_within_pi(v["psi_rad"]),
             v["p_radps"], v["q_radps"], v["r_radps"],
         )
     elif msg_id == M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION:

@@ -311,6 +311,11 @@ def test_magnetometer_gives_the_true_heading_and_pitot_the_impact_pressure():
         bx, by, _bz = telemetry.ned_to_body(telemetry.dipole_field_gauss(35.0), 0.0, 0.0, psi)
         heading = math.degrees(math.atan2(-by, bx))
         assert heading == pytest.approx(psi_deg, abs=1e-9)
+    # ATTITUDE.yaw is -pi..+pi (common.xml), where JSBSim's psi runs 0..2 pi
+    assert telemetry.yaw_within_pi(math.tau - 1e-6) == pytest.approx(-1e-6)
+    assert telemetry.yaw_within_pi(math.radians(270.0)) == pytest.approx(math.radians(-90.0))
+    assert telemetry.yaw_within_pi(0.5) == 0.5
+    assert math.isnan(telemetry.yaw_within_pi(math.nan))
     # at Mach 0.9 the impact pressure is 0.69 of the static pressure (isentropic)
     assert telemetry.impact_pressure_psf(1000.0, 0.9) == pytest.approx(
         1000.0 * ((1 + 0.2 * 0.81) ** 3.5 - 1))
