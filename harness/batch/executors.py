@@ -207,14 +207,24 @@ def exit_without_collecting() -> None:
 def _warm_worker(parent_pid: int | None = None, flights: bool = True) -> None:
     """Watch the parent (:func:`watch_parent`), end without the last garbage collections
     (:func:`exit_without_collecting`) and, for a pool that flies runs, import what a run
-    needs when a local worker starts, not in its first run."""
+    needs when a local worker starts, not in its first run, with the garbage collector off
+    and what it made frozen (:func:`gc.freeze`), as the command line does for the parent's
+    imports (``harness.cli._import_quietly``); the first run's loads are frozen after it
+    (:func:`_freeze_after_first_run`)."""
+    global _freeze_pending  # noqa: PLW0603 - once per worker process
     if parent_pid is not None:
         watch_parent(parent_pid)
     exit_without_collecting()
     if flights:
-        # start-up time: a worker loads the flight layer (JSBSim, the laws) before its first
-        # run; the parent never needs it
-        import harness.flight.run  # noqa: F401, PLC0415
+        gc.disable()
+        try:
+            # start-up time: a worker loads the flight layer (JSBSim, the laws) before its
+            # first run; the parent never needs it
+            import harness.flight.run  # noqa: F401, PLC0415
+        finally:
+            gc.freeze()
+            gc.enable()
+        _freeze_pending = True
 
 
 #: What :func:`compile_law` flies: each of the paper law's modes and INDI, each compiling
@@ -313,10 +323,37 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     from harness.flight.run import run_card_file  # noqa: PLC0415
 
     with _RUN_LOCK:
-        return run_card_file(
-            spec.card_path, spec.out_dir, spec.seed, dict(spec.overrides) or None,
-            plots=spec.plots, full_telemetry=spec.full_telemetry,
-        )
+        try:
+            return run_card_file(
+                spec.card_path, spec.out_dir, spec.seed, dict(spec.overrides) or None,
+                plots=spec.plots, full_telemetry=spec.full_telemetry,
+            )
+        finally:
+            if _freeze_pending:
+                _freeze_after_first_run()
+
+
+#: Whether this process is a local pool's worker that has not flown its first run yet
+#: (set by :func:`_warm_worker`, cleared by :func:`_freeze_after_first_run`).
+_freeze_pending = False
+
+
+def _freeze_after_first_run() -> None:
+    """After a worker's first run, collect once and leave what is left out of later
+    collections (:func:`gc.freeze`): the modules and compiled code the first run loaded.
+
+    A worker holds some 200,000 objects that live as long as it does (the flight layer,
+    numba's compiled law, JSBSim, pyarrow), and Python's full collections, set off every few
+    runs by the objects a run leaves for a while, walk all of them: 50 to 110 ms each, about
+    every third run, in a worker flying the paper suite's seeded runs one after another
+    (``gc.callbacks``), against under 1 ms once they are frozen. Frozen objects are still
+    freed when their last reference goes; a cycle among them is not collected, and the one
+    collection before freezing leaves none of the first run's.
+    """
+    global _freeze_pending  # noqa: PLW0603 - once per worker process
+    _freeze_pending = False
+    gc.collect()
+    gc.freeze()
 
 
 @dataclass(frozen=True)
