@@ -183,17 +183,22 @@ def _fsync_dir(folder: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
+def atomic_path(path: str | Path, *, sync_folder: bool = True) -> Iterator[Path]:
     """A temporary path beside ``path`` to write into; renamed over ``path`` on success.
 
     For writers that want a file name (Parquet, ``savefig``, ``numpy.savez``): the file
     written there is ``fsync``-ed and renamed over ``path`` when the block ends without an
-    exception, and removed when it raises.
+    exception, and removed when it raises. The folder is then ``fsync``-ed too, so that the
+    rename survives a crash of the machine.
 
     Parameters
     ----------
     path : str or pathlib.Path
         The file to produce (its folder must exist).
+    sync_folder : bool
+        Sync the folder after the rename. False for a file another file written after it
+        into the same folder syncs (the folder's sync makes every rename in it before it
+        durable): a run's files before its ``metrics.json``, a few ms each saved.
 
     Yields
     ------
@@ -216,10 +221,12 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    _fsync_dir(path.parent)
+    if sync_folder:
+        _fsync_dir(path.parent)
 
 
-def atomic_write(path: str | Path, data: str | bytes, encoding: str = "utf-8") -> Path:
+def atomic_write(path: str | Path, data: str | bytes, encoding: str = "utf-8", *,
+                 sync_folder: bool = True) -> Path:
     """Write a file whole or not at all: temporary file, flush, ``fsync``, rename.
 
     Parameters
@@ -230,6 +237,8 @@ def atomic_write(path: str | Path, data: str | bytes, encoding: str = "utf-8") -
         The content (text is encoded with ``encoding``).
     encoding : str
         Text encoding.
+    sync_folder : bool
+        Sync the folder after the rename (see :func:`atomic_path`).
 
     Returns
     -------
@@ -242,7 +251,7 @@ def atomic_write(path: str | Path, data: str | bytes, encoding: str = "utf-8") -
         When it cannot be written; the old file, if any, is left as it was.
     """
     raw = data.encode(encoding) if isinstance(data, str) else data
-    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+    with atomic_path(path, sync_folder=sync_folder) as tmp, open(tmp, "wb") as f:
         f.write(raw)
         f.flush()
     return Path(path)

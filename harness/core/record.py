@@ -171,7 +171,8 @@ METADATA_KEY = b"harness"
 
 
 def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray],
-                    metadata: Mapping[str, Any] | None = None) -> Path:
+                    metadata: Mapping[str, Any] | None = None, *,
+                    sync_folder: bool = True) -> Path:
     """Write named columns to a Parquet file (atomically: temp file, then rename).
 
     Parameters
@@ -184,6 +185,8 @@ def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray],
     metadata : mapping, optional
         JSON-serializable run metadata (:func:`run_metadata`), stored under
         :data:`METADATA_KEY`.
+    sync_folder : bool
+        Sync the folder after the rename (:func:`harness.core.outdir.atomic_path`).
 
     Returns
     -------
@@ -204,7 +207,7 @@ def write_telemetry(path: Path, arrays: Mapping[str, np.ndarray],
     # Apache Parquet's BYTE_STREAM_SPLIT encoding): lossless, about 30 % smaller than
     # dictionary encoding for sensor-noisy doubles, and faster to write.
     floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
-    with atomic_path(path) as tmp:
+    with atomic_path(path, sync_folder=sync_folder) as tmp:
         pq.write_table(table, tmp, compression="zstd", use_dictionary=False,
                        use_byte_stream_split=floats or False)
     return path
@@ -313,7 +316,7 @@ def json_clean(value: Any) -> Any:
     return value
 
 
-def write_json(path: Path, data: Any) -> Path:
+def write_json(path: Path, data: Any, *, sync_folder: bool = True) -> Path:
     """Write strict JSON atomically (:func:`harness.core.outdir.atomic_write`); non-finite floats
     become null.
 
@@ -323,10 +326,13 @@ def write_json(path: Path, data: Any) -> Path:
         The file to write (its folder must exist).
     data : object
         JSON-serializable data (see :func:`json_clean`).
+    sync_folder : bool
+        Sync the folder after the rename (:func:`harness.core.outdir.atomic_path`).
 
     Returns
     -------
     Path
         The file written.
     """
-    return atomic_write(path, json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n")
+    return atomic_write(path, json.dumps(json_clean(data), indent=1, allow_nan=False) + "\n",
+                        sync_folder=sync_folder)

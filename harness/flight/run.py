@@ -21,7 +21,9 @@ A run that stops halfway (abort, exception, Ctrl-C) still writes a readable tele
 and a metrics file that says how it ended. The flight (telemetry, card, fault log) is written
 before its criteria are judged: an exception while judging or reporting it gives verdict
 ``ERROR`` (``error`` says why, the traceback is in ``error.txt``), never a lost flight
-(:func:`keep_and_judge`). A trim that cannot be found is an ``ABORTED`` run
+(:func:`keep_and_judge`). A suite's seeded run, which keeps a decimated trace when it passes,
+writes its telemetry once judged instead, so once: the trace, or every frame when it did not
+pass or judging raised. A trim that cannot be found is an ``ABORTED`` run
 whose reason names the condition and the closest trim residuals. A card without criteria
 checks nothing: its verdict is ``UNCHECKED``, not PASS (exit code 4).
 
@@ -166,6 +168,10 @@ def write_flight(
 ) -> Path:
     """Write what was flown, before it is judged: telemetry, the card as flown, the fault log.
 
+    Each file is written whole or not at all; the folder is not synced after them: the
+    ``metrics.json`` a run writes next syncs it, and with it their renames (see
+    :func:`harness.core.outdir.atomic_path`).
+
     Parameters
     ----------
     out_dir : Path
@@ -195,12 +201,12 @@ def write_flight(
     """
     out_dir = prepare_out_dir(out_dir)
     if tel is not None:
-        write_telemetry(out_dir / TELEMETRY_FILE, tel, metadata)
+        write_telemetry(out_dir / TELEMETRY_FILE, tel, metadata, sync_folder=False)
     card_yaml = card.model_dump(mode="json", by_alias=True, exclude_defaults=True)
-    atomic_write(out_dir / CARD_FILE, dump_yaml(card_yaml))
-    write_json(out_dir / FAULT_LOG_FILE, fault_log)
+    atomic_write(out_dir / CARD_FILE, dump_yaml(card_yaml), sync_folder=False)
+    write_json(out_dir / FAULT_LOG_FILE, fault_log, sync_folder=False)
     if error_text is not None:
-        atomic_write(out_dir / ERROR_FILE, error_text)
+        atomic_write(out_dir / ERROR_FILE, error_text, sync_folder=False)
     return out_dir
 
 
@@ -322,8 +328,9 @@ def keep_and_judge(
         Run metadata stored in the telemetry file (:func:`run_metadata`).
     full_telemetry : callable, optional
         ``full_telemetry(metrics)``: whether the run keeps its full telemetry; when it says
-        no, the telemetry written first is replaced by a decimated trace once the run is
-        judged (:func:`_trace_unless_full`). None: always the full telemetry.
+        no, a decimated trace (:func:`_trace_unless_full`). The telemetry is then written
+        once the run is judged (whole when judging raised), not with the rest of the
+        flight. None: always the full telemetry, written before judging.
     plotter : RunPlotter, optional
         A plotter started before the flight, to draw the plots
         (:class:`harness.report.plots.RunPlotter`).
@@ -345,8 +352,9 @@ def keep_and_judge(
     if out_dir is not None:
         fault_log = {"fault_windows_s": card.timeline_windows_s(),
                      "events": flight.get("events") or []}
-        out_dir = write_flight(out_dir, card, tel, fault_log, error_text=error_text,
-                               metadata=metadata)  # fmt: skip
+        # a run that may keep a trace writes its telemetry once judged, and so only once
+        out_dir = write_flight(out_dir, card, tel if full_telemetry is None else None,
+                               fault_log, error_text=error_text, metadata=metadata)
     try:
         metrics = judge(card, tel if tel is not None else {}, **flight)
     except Exception as exc:  # a defect in judging: the flight is on disk, the run says ERROR
@@ -356,12 +364,9 @@ def keep_and_judge(
         metrics = error_metrics(card, f"judging failed: {type(exc).__name__}: {exc}", **flight)
     if out_dir is None:
         return metrics
-    if tel is not None and full_telemetry is not None:
-        trace, metrics, trace_metadata = _trace_unless_full(tel, metrics, dict(metadata or {}),
-                                                            full_telemetry)
-        if trace is not tel:  # a passing seeded run keeps a trace
-            write_telemetry(out_dir / TELEMETRY_FILE, trace, trace_metadata)
-            tel = trace
+    if tel is not None and full_telemetry is not None:  # whole, or a trace if it passed
+        tel, metrics, kept_metadata = _trace_unless_full(tel, metrics, metadata, full_telemetry)
+        write_telemetry(out_dir / TELEMETRY_FILE, tel, kept_metadata, sync_folder=False)
     try:
         _write_verdict(out_dir, card, tel, metrics, plots, title, plotter)
         _write_margins(out_dir, card, metrics)
@@ -528,9 +533,9 @@ def _remove_run_files(out_dir: Path) -> None:
 
 
 def _trace_unless_full(
-    tel: Mapping[str, np.ndarray], metrics: dict[str, Any], metadata: dict[str, Any],
+    tel: Mapping[str, np.ndarray], metrics: dict[str, Any], metadata: Mapping[str, Any] | None,
     full_telemetry: Callable[[Mapping[str, Any]], bool],
-) -> tuple[Mapping[str, np.ndarray], dict[str, Any], dict[str, Any]]:
+) -> tuple[Mapping[str, np.ndarray], dict[str, Any], Mapping[str, Any] | None]:
     """The telemetry, metrics and metadata to write: as they are when the run keeps its
     full telemetry, else a decimated trace, said so in the metrics and the metadata."""
     rows = len(tel.get("time_s", ()))
@@ -538,7 +543,8 @@ def _trace_unless_full(
     if full_telemetry(metrics) or step == 1:
         return tel, metrics, metadata
     kept = {"kept": "trace", "every_n_rows": step, "rows_flown": rows}
-    return decimated(tel, step), {**metrics, "telemetry": kept}, {**metadata, "telemetry": kept}
+    return (decimated(tel, step), {**metrics, "telemetry": kept},
+            {**(metadata or {}), "telemetry": kept})
 
 
 def _trim_summary(loop: ClosedLoop | None) -> dict[str, float] | None:

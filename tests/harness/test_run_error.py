@@ -103,3 +103,25 @@ def test_a_user_law_without_a_column_a_criterion_needs_is_refused(
     out = tmp_path / "out"
     assert main(["run", str(card), "--out", str(out), "--quiet"]) == 2
     assert capsys.readouterr().err.count("\n") == 1 and not out.exists()
+
+
+def _never_full(metrics: dict) -> bool:
+    """A seeded run's telemetry policy that would keep a trace of any run."""
+    return False
+
+
+@pytest.mark.slow
+def test_a_seeded_run_whose_judging_raises_keeps_every_frame(tmp_path: Path) -> None:
+    """A run with a telemetry policy writes its telemetry once judged (so once, a trace
+    when it passes): when judging raises, it is every frame, as for any other run."""
+    from harness.flight.run import run_card_file
+
+    out = tmp_path / "out"
+    metrics = run_card_file(str(_card(tmp_path, "nan_nodes")), str(out), seed=3, plots=False,
+                            full_telemetry=_never_full)
+    assert metrics["verdict"] == "ERROR" and metrics["error"].startswith("judging failed")
+    assert "telemetry" not in metrics  # not a trace
+    tel = read_telemetry(out / "telemetry.parquet")
+    assert len(tel["time_s"]) == 200 and tel["time_s"][-1] == pytest.approx(2.0 - 0.01)
+    assert sorted(p.name for p in out.iterdir()) == [
+        "card.yaml", "error.txt", "faults.json", "metrics.json", "telemetry.parquet"]
