@@ -16,7 +16,7 @@ Modes: ``"di"`` (no network), ``"di+rbf"`` (fixed 36-node network per axis), ``"
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -79,7 +79,7 @@ class Controller:
         self._axes = np.zeros((kernels.AXES_ROWS, 3))
         self._out = np.zeros(kernels.FRAME_SIZE)
         self._inputs = np.zeros(kernels.INPUT_SIZE)
-        self._bind_inputs()
+        self._bind_frame()
         self._pending: ControllerConfig | None = None
         self._configure(config, keep_state=False)
         self.reset()
@@ -220,23 +220,35 @@ class Controller:
                                f"{array.ndim}-dimensional array of {np.dtype(array.dtype)}")
         return value
 
-    def _bind_inputs(self) -> None:
+    def _bind_frame(self) -> None:
         """How a frame writes its inputs: packed as doubles straight into the inputs array
-        (cheaper than numpy's conversion of a sequence, the same float64 values)."""
+        (cheaper than numpy's conversion of a sequence, the same float64 values); and how it
+        calls the compiled frame: through numba's dispatcher the first time, which compiles
+        or loads it, then straight (:meth:`_first_frame`)."""
         self._inputs_format = struct.Struct(f"{kernels.INPUT_SIZE}d")
         self._inputs_bytes = memoryview(self._inputs).cast("B")
+        self._frame_call: Callable[..., int] = self._first_frame
+
+    def _first_frame(self, inputs: np.ndarray, *frame: object) -> int:
+        """:func:`adaptive.kernels.paper_frame_packed` through its dispatcher, and its
+        compiled function for these arguments' types bound for the next frames
+        (:func:`adaptive.kernels.undispatched`: the same machine code, without resolving
+        the arguments' types at every call)."""
+        status = kernels.paper_frame_packed(inputs, *frame)
+        self._frame_call = kernels.undispatched(kernels.paper_frame_packed, (inputs, *frame))
+        return status
 
     def __getstate__(self) -> dict:
-        """The state to copy (``copy.deepcopy``, pickle): all but the inputs' writer."""
+        """The state to copy (``copy.deepcopy``, pickle): all but the frame's bindings."""
         state = dict(self.__dict__)
-        del state["_inputs_format"], state["_inputs_bytes"]
+        del state["_inputs_format"], state["_inputs_bytes"], state["_frame_call"]
         return state
 
     def __setstate__(self, state: dict) -> None:
         """A copy (``copy.deepcopy``, pickle) packs its own arrays: a copied view is an array
         of its own, no longer a view into the copied buffers."""
         self.__dict__.update(state)
-        self._bind_inputs()
+        self._bind_frame()
         self._frame_arguments = self._gather_arguments()
 
     # --- one frame ---------------------------------------------------------------------
@@ -325,7 +337,7 @@ class Controller:
             self._inputs_bytes, 0, p_radps, q_radps, r_radps, p_cmd_radps, q_cmd_radps,
             r_cmd_radps, alpha_rad, beta_rad, vtrue_fps, qbar_psf, *surface_pos_rad)
         frame, end = self._frame_arguments
-        status = kernels.paper_frame_packed(inputs, *frame)
+        status = self._frame_call(inputs, *frame)
         if status == kernels.HOLD:
             return self._hold_values(inputs)
         if status == kernels.ALLOCATE_IN_PYTHON:

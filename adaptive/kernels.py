@@ -58,7 +58,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import config, njit, types
+from numba import config, njit, typeof, types
 from numba.core.caching import CacheImpl, FunctionCache, _CacheLocator
 from numba.core.runtime import nrt
 from numpy.lib.stride_tricks import as_strided
@@ -1579,6 +1579,35 @@ def compile_frame() -> None:
     flag, real = types.boolean, types.float64
     paper_frame_packed.compile((*_PACKED_TYPES, flag, flag, flag, real))
     paper_frame_end_packed.compile((*_PACKED_TYPES, flag, real))
+
+
+def undispatched(dispatcher: Any, args: tuple[Any, ...]) -> Callable[..., Any]:
+    """The compiled function ``dispatcher`` calls for arguments of the types of ``args``,
+    to be called without numba's dispatch, or ``dispatcher`` itself when it has compiled no
+    function for exactly those types or numba's compiler is off (``NUMBA_DISABLE_JIT=1``).
+
+    A dispatcher resolves the numba type of every argument at every call before it calls
+    the compiled function: about 0.6 us of the frame's nine arguments, a call that costs
+    some 5 us in all. The compiled function converts the arguments as they come and does
+    not check their types, so it may be called only with arguments of the same types as
+    ``args`` (the controller's packed buffers and flags keep theirs for its life).
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+        A compiled function of this module, called once with ``args`` already.
+    args : tuple
+        Arguments of that call.
+
+    Returns
+    -------
+    callable
+    """
+    if config.DISABLE_JIT:
+        return dispatcher
+    signature = tuple(typeof(arg) for arg in args)
+    compiled = dispatcher.overloads.get(signature)
+    return dispatcher if compiled is None else compiled.entry_point
 
 
 def cache_writable() -> bool:

@@ -97,6 +97,33 @@ def test_same_inputs_same_outputs(model, plant_factory, flight) -> None:
     assert first == again
 
 
+def test_the_frame_is_called_without_the_dispatcher_after_the_first_one(
+        model, plant_factory, flight) -> None:
+    """After its first frame a controller calls the compiled frame's machine code straight
+    (kernels.undispatched), and flies exactly as through numba's dispatcher."""
+    from numba import config as numba_config
+
+    from adaptive import kernels
+
+    config = ControllerConfig(mode="di+sorbfn", onboard_scales={"Clp": 0.5})
+    straight, dispatched = Controller(model, config), Controller(model, config)
+    runs = []
+    for controller in (straight, dispatched):
+        controller.step(plant_factory().measurements(), RateCommand(0.0, 0.0, 0.0))
+        if controller is dispatched:
+            controller._frame_call = kernels.paper_frame_packed
+        data = flight.fly(controller, plant_factory(), flight.roll_doublets, 5.0)
+        runs.append(np.column_stack(list(data.values())))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    if not numba_config.DISABLE_JIT:
+        assert straight._frame_call is not kernels.paper_frame_packed
+        assert type(straight._frame_call).__name__ == "builtin_function_or_method"
+    # arguments of types it compiled nothing for: the dispatcher itself
+    frame = straight._frame_arguments[0]
+    other = (straight._inputs.astype(np.float32), *frame)
+    assert kernels.undispatched(kernels.paper_frame_packed, other) is kernels.paper_frame_packed
+
+
 def test_a_surface_the_model_does_not_allocate_is_held_at_its_measured_position(
         model, plant_factory) -> None:
     import dataclasses
