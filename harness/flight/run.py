@@ -357,7 +357,7 @@ def keep_and_judge(
                                fault_log, error_text=error_text, metadata=metadata)
     try:
         metrics = judge(card, tel if tel is not None else {}, **flight)
-    except Exception as exc:  # a defect in judging: the flight is on disk, the run says ERROR
+    except Exception as exc:  # a defect in judging: the flight is kept, the run says ERROR
         if is_host_error(exc):
             raise
         _keep_traceback(out_dir, "judging")
