@@ -312,8 +312,9 @@ def quaternion_from_euler(
 
 
 def yaw_within_pi(psi_rad: float) -> float:
-    """Yaw in [-pi, pi], as MAVLink's ATTITUDE.yaw is defined (common.xml: "Yaw angle
-    (-pi..+pi)"); JSBSim's ``attitude/psi-rad`` runs from 0 to 2 pi.
+    """Yaw in [-pi, pi], the range of ATTITUDE's yaw (pymavlink's
+    ``MAVLink_attitude_message``: "Yaw angle (-pi..+pi)"); JSBSim's ``attitude/psi-rad``
+    runs from 0 to 2 pi.
 
     Parameters
     ----------

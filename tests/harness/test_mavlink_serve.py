@@ -756,7 +756,7 @@ def test_health_sensors_battery_and_landed_state_read_as_ground_stations_expect(
     imu = gcs.rec.of("HIGHRES_IMU", since)[-1]
     att = min(gcs.rec.of("ATTITUDE", since),
               key=lambda m: abs(m.time_boot_ms * 1000 - imu.time_usec))
-    assert -math.pi <= att.yaw <= math.pi                   # common.xml: -pi..+pi
+    assert -math.pi <= att.yaw <= math.pi                   # ATTITUDE's range
     heading_error = math.remainder(math.atan2(-imu.ymag, imu.xmag) - att.yaw, math.tau)
     assert math.degrees(heading_error) == pytest.approx(0.0, abs=0.5)
     assert imu.fields_updated & 0b111_000_000

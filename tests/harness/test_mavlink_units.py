@@ -311,7 +311,7 @@ def test_magnetometer_gives_the_true_heading_and_pitot_the_impact_pressure():
         bx, by, _bz = telemetry.ned_to_body(telemetry.dipole_field_gauss(35.0), 0.0, 0.0, psi)
         heading = math.degrees(math.atan2(-by, bx))
         assert heading == pytest.approx(psi_deg, abs=1e-9)
-    # ATTITUDE.yaw is -pi..+pi (common.xml), where JSBSim's psi runs 0..2 pi
+    # ATTITUDE.yaw is -pi..+pi (pymavlink's message), JSBSim's psi 0..2 pi
     assert telemetry.yaw_within_pi(math.tau - 1e-6) == pytest.approx(-1e-6)
     assert telemetry.yaw_within_pi(math.radians(270.0)) == pytest.approx(math.radians(-90.0))
     assert telemetry.yaw_within_pi(0.5) == 0.5
