@@ -362,6 +362,8 @@ def keep_and_judge(
             raise
         _keep_traceback(out_dir, "judging")
         metrics = error_metrics(card, f"judging failed: {type(exc).__name__}: {exc}", **flight)
+        if full_telemetry is not None:  # kept whole, whatever the run's policy says
+            full_telemetry = _whole
     if out_dir is None:
         return metrics
     if tel is not None and full_telemetry is not None:  # whole, or a trace if it passed
@@ -530,6 +532,11 @@ def _remove_run_files(out_dir: Path) -> None:
         except OSError:
             pass
     remove_stale_temporaries(out_dir)
+
+
+def _whole(metrics: Mapping[str, Any]) -> bool:
+    """The telemetry policy of a run whose judging raised: every frame kept."""
+    return True
 
 
 def _trace_unless_full(

@@ -117,11 +117,12 @@ def test_a_seeded_run_whose_judging_raises_keeps_every_frame(tmp_path: Path) -> 
     from harness.flight.run import run_card_file
 
     out = tmp_path / "out"
+    # 800 frames: more than a trace keeps (TRACE_ROWS), so a trace would be decimated
     metrics = run_card_file(str(_card(tmp_path, "nan_nodes")), str(out), seed=3, plots=False,
-                            full_telemetry=_never_full)
+                            overrides={"duration_s": 8.0}, full_telemetry=_never_full)
     assert metrics["verdict"] == "ERROR" and metrics["error"].startswith("judging failed")
     assert "telemetry" not in metrics  # not a trace
     tel = read_telemetry(out / "telemetry.parquet")
-    assert len(tel["time_s"]) == 200 and tel["time_s"][-1] == pytest.approx(2.0 - 0.01)
+    assert len(tel["time_s"]) == 800 and tel["time_s"][-1] == pytest.approx(8.0 - 0.01)
     assert sorted(p.name for p in out.iterdir()) == [
         "card.yaml", "error.txt", "faults.json", "metrics.json", "telemetry.parquet"]
