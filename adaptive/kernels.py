@@ -17,9 +17,11 @@ What the first compile costs: numba compiles every function a compiled function 
 unit of its own (typed, optimized, turned into machine code, with a wrapper for Python
 calls), then links it into each caller and optimizes and emits the whole once more, at each
 level of the calls. So the two halves of the frame are inlined into :func:`paper_frame_packed`
-(:func:`jit_inlined`: typed as part of it, no unit of their own), the views are cut by three
-small functions rather than one specialization per array, and the rest are units of their own
-(inlining every function made the compile slower: one very large function to type).
+(:func:`jit_inlined`: typed as part of it, no unit of their own), the views are cut by
+:func:`c_view` (a few instructions inlined, no unit at all, and C-contiguous, typed as the
+arrays Python passes, so each function is compiled once for both callers), and the rest are
+units of their own (inlining every function made the compile slower: one very large function
+to type).
 
 The functions are compiled by numba (``njit``) on their first call and cached on disk, once
 per user and version of this file: in :func:`cache_folder` (``NF15B_HARNESS_CACHE_DIR``, else
@@ -59,9 +61,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import config, njit, typeof, types
+from numba.core import cgutils
 from numba.core.caching import CacheImpl, FunctionCache, _CacheLocator
+from numba.core.imputils import impl_ret_borrowed
 from numba.core.runtime import nrt
-from numpy.lib.stride_tricks import as_strided
+from numba.extending import intrinsic
 
 #: Environment variable naming the folder of the compiled law's cache.
 CACHE_DIR_VARIABLE = "NF15B_HARNESS_CACHE_DIR"
@@ -1400,8 +1404,7 @@ def paper_frame_end(inputs: np.ndarray, a: FrameArrays, all_allocated: bool,
 # a frame has 37. :func:`pack_arrays` copies them into one buffer per dtype and gives back
 # views, which the controller's parts then use as their arrays; :func:`paper_frame_packed`
 # takes the buffers and a layout (row k: offset, then three dimensions, 1 where unused) and
-# cuts the same views out inside compiled code (:func:`unpack_frame`: ``as_strided`` with the
-# C strides of the shape, a reshape would cost each view a call into numba's runtime).
+# cuts the same views out inside compiled code (:func:`unpack_frame`, with :func:`c_view`).
 
 #: The dtypes of the buffers, in :func:`pack_arrays`'s order.
 PACKED_DTYPES = (np.float64, np.int64, np.bool_)
@@ -1455,31 +1458,73 @@ def pack_arrays(arrays: tuple[np.ndarray, ...]) -> tuple[tuple[np.ndarray, ...],
 _BUFFER_NAMES = {np.float64: "reals", np.int64: "counts", np.bool_: "flags"}
 
 
-@jit
-def _view1(buffer: np.ndarray, row: np.ndarray) -> np.ndarray:
-    """The 1-dimensional array of a buffer of :func:`pack_arrays` at a row of its layout."""
-    return buffer[row[0]:row[0] + row[1]]
+@intrinsic
+def c_view(typingctx: Any, buffer: Any, offset: Any, shape: Any) -> Any:
+    """In compiled code: a C-contiguous view of ``shape`` into ``buffer`` from element
+    ``offset`` on, sharing its memory (no copy and no bounds check: :func:`pack_arrays`'s
+    layout keeps every view inside its buffer).
+
+    numba types a view made by ``as_strided``, or by ``reshape`` of a slice, as of any
+    layout ("A"), so a function called with such a view and with a C array from Python is
+    compiled twice. This view is typed as the arrays Python passes, so each function is
+    compiled once; building it is a few instructions inlined into the caller (numba's own
+    ``reshape_unchecked``, used by its ``as_strided``, with C strides), where ``reshape``
+    would call numba's runtime.
+
+    Parameters
+    ----------
+    buffer : numpy.ndarray
+        A 1-dimensional C-contiguous array.
+    offset : int
+        The view's first element in ``buffer``.
+    shape : tuple of int
+        The view's shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        The view, C-contiguous, of ``buffer``'s dtype.
+    """
+    if not (isinstance(buffer, types.Array) and buffer.ndim == 1 and buffer.layout == "C"
+            and isinstance(offset, types.Integer) and isinstance(shape, types.UniTuple)
+            and isinstance(shape.dtype, types.Integer)):
+        return None
+    view_type = buffer.copy(ndim=shape.count, layout="C")
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        # numba's array lowering, imported only to compile: importing it at this module's
+        # import would set numba's compiler up in every process that loads the cache
+        from numba.np.arrayobj import make_array, populate_array  # noqa: PLC0415
+
+        buffer_type, offset_type, shape_type = signature.args
+        source = make_array(buffer_type)(context, builder, args[0])
+        view = make_array(view_type)(context, builder)
+        dims = [context.cast(builder, d, shape_type.dtype, types.intp)
+                for d in cgutils.unpack_tuple(builder, args[2])]
+        strides, stride = [], source.itemsize  # C order: the last dimension's items adjacent
+        for dim in reversed(dims):
+            strides.insert(0, stride)
+            stride = builder.mul(stride, dim)
+        start = context.cast(builder, args[1], offset_type, types.intp)
+        populate_array(view, data=builder.gep(source.data, [start]), shape=dims,
+                       strides=strides, itemsize=source.itemsize, meminfo=source.meminfo)
+        return impl_ret_borrowed(context, builder, view_type, view._getvalue())
+
+    return view_type(buffer, offset, shape), codegen
 
 
-@jit
-def _view2(buffer: np.ndarray, row: np.ndarray) -> np.ndarray:
-    """The 2-dimensional array of a buffer of :func:`pack_arrays` at a row of its layout."""
-    item = buffer.itemsize
-    return as_strided(buffer[row[0]:], shape=(row[1], row[2]), strides=(row[2] * item, item))
-
-
-@jit
-def _view3(buffer: np.ndarray, row: np.ndarray) -> np.ndarray:
-    """The 3-dimensional array of a buffer of :func:`pack_arrays` at a row of its layout."""
-    item = buffer.itemsize
-    return as_strided(buffer[row[0]:], shape=(row[1], row[2], row[3]),
-                      strides=(row[2] * row[3] * item, row[3] * item, item))
+if config.DISABLE_JIT:  # the pure-Python reading: an intrinsic has no Python body
+    def c_view(buffer: np.ndarray, offset: int, shape: tuple[int, ...]) -> np.ndarray:  # noqa: F811
+        """The view :func:`c_view` builds in compiled code, in Python."""
+        return buffer[offset:offset + math.prod(shape)].reshape(shape)
 
 
 def _unpack_frame_source() -> str:
     """Python source of :func:`unpack_frame`, one line per row of :data:`FRAME_ARRAYS`."""
-    views = "\n".join(f"        _view{array.ndim}({_BUFFER_NAMES[array.dtype]}, layout[{k}]),"
-                      for k, array in enumerate(FRAME_ARRAYS))
+    views = "\n".join(
+        f"        c_view({_BUFFER_NAMES[array.dtype]}, layout[{k}, 0], "
+        f"({', '.join(f'layout[{k}, {d}]' for d in range(1, array.ndim + 1))},)),"
+        for k, array in enumerate(FRAME_ARRAYS))
     return f'''def unpack_frame(reals, counts, flags, layout):
     """The frame's arrays, cut out of the buffers of :func:`pack_arrays` (generated from
     :data:`FRAME_ARRAYS`, one view per row).

@@ -90,6 +90,7 @@ def test_the_controllers_parts_and_the_compiled_frame_share_the_declared_arrays(
     views = kernels.unpack_frame(reals, counts, flags, layout)  # compiled, from Python
     for array, view in zip(kernels.FRAME_ARRAYS, views, strict=True):
         assert view.dtype == array.dtype and view.ndim == array.ndim, array.name
+        assert view.flags.c_contiguous, array.name  # kernels.c_view: typed as Python's arrays
         assert np.shares_memory(view, buffers[array.dtype]), array.name
         owner, _, attribute = array.owner.rpartition(".")
         part = controller._frame_owner(owner)
@@ -157,8 +158,9 @@ def test_a_second_checkout_of_the_same_version_loads_what_the_first_compiled(
 
 
 #: Flies 0.2 s of the conftest plant in each mode of the paper's law, with the allocation in
-#: Python in the last (another QP solver), counting numba's compilations; prints them, how
-#: often the frame was loaded from the cache, and the commands.
+#: Python in the last (another QP solver), listing numba's compilations (each compiled
+#: function's name, once per signature); prints them, how often the frame was loaded from the
+#: cache, and the commands.
 _FRAMES = """
 import json, sys
 from numba.core import event
@@ -168,7 +170,8 @@ compiled = []
 
 class Count(event.Listener):
     def on_start(self, data):
-        compiled.append(data)
+        function = data.data["dispatcher"].py_func
+        compiled.append(function.__module__ + "." + function.__qualname__)
 
     def on_end(self, data):
         pass
@@ -188,7 +191,7 @@ for config in ({configs}):
         plant.advance(0.01)
         rows.append(list(out.surface_cmd_rad))
 stats = kernels.paper_frame_packed.stats
-print(json.dumps({{"compiled": len(compiled), "hits": sum(stats.cache_hits.values()),
+print(json.dumps({{"compiled": compiled, "hits": sum(stats.cache_hits.values()),
                   "rows": rows}}))
 """
 _CONFIGS = [{"mode": mode} for mode in MODES] + [{"qp_solver": "daqp"}]
@@ -225,7 +228,7 @@ def test_a_fresh_process_with_a_warm_cache_compiles_nothing(plant_factory, fligh
     assert kernels.cache_writable(), f"{kernels.cache_folder()}: this process caches nothing"
     here = _frames_here(plant_factory, flight)
     warm = _frames(kernels.cache_folder().parent)
-    assert warm["compiled"] == 0  # numba compiled nothing: everything came from the cache
+    assert warm["compiled"] == []  # numba compiled nothing: everything came from the cache
     assert warm["hits"] == 1  # the frame, once: one signature for every mode
     assert warm["rows"] == here
 
@@ -242,5 +245,9 @@ def test_a_controller_flies_the_same_frames_with_a_cache_folder_that_cannot_be_w
     uncached = _frames(blocker / "cache")
     (line,) = uncached["stderr"].strip().splitlines()  # one warning line, nothing else
     assert "warning" in line and "NF15B_HARNESS_CACHE_DIR" in line
-    assert uncached["compiled"] > 0 and uncached["hits"] == 0  # compiled in memory
+    assert uncached["compiled"] and uncached["hits"] == 0  # compiled in memory
+    # each of the law's functions for one signature: what the frame passes it from its
+    # buffers is typed as what Python passes it (kernels.c_view's C-contiguous views)
+    own = [name for name in uncached["compiled"] if name.startswith("adaptive.")]
+    assert len(own) == len(set(own)), sorted(name for name in own if own.count(name) > 1)
     assert uncached["rows"] == _frames_here(plant_factory, flight)
