@@ -1473,6 +1473,9 @@ def c_view(typingctx: Any, buffer: Any, offset: Any, shape: Any) -> Any:
 
     Parameters
     ----------
+    typingctx : numba.core.typing.Context
+        numba's typing context, which numba passes to an intrinsic; the caller does not
+        (``c_view(buffer, offset, shape)``).
     buffer : numpy.ndarray
         A 1-dimensional C-contiguous array.
     offset : int
