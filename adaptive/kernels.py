@@ -30,9 +30,10 @@ named by a hash of this file's content, so every process, worker and checkout of
 version loads what the first one compiled (numba's own cache, ``__pycache__`` next to the
 source, is keyed by the file's path and modification time instead). Where that folder cannot
 be written the functions are compiled in memory in every process, after one warning line on
-standard error (a process pool's parent compiles the shipped laws before its workers get
-runs, see :func:`harness.batch.executors.compile_law`). They are plain Python with numba's switch
-``NUMBA_DISABLE_JIT=1`` (the same source, much slower: for debugging).
+standard error (a process pool's parent, and ``harness serve`` before its link opens,
+compile the shipped laws first: :func:`harness.flight.compiled.compile_law`). They are plain
+Python with numba's switch ``NUMBA_DISABLE_JIT=1`` (the same source, much slower: for
+debugging).
 
 Rules that keep the compiled code the law it was in numpy:
 
@@ -1619,7 +1620,7 @@ def compile_frame() -> None:
     them from the cache: :func:`paper_frame_packed`, and :func:`paper_frame_end_packed`,
     which a frame calls only when it allocates in Python (another QP solver, a held surface,
     the fallback). A pool's parent calls this before its workers get runs
-    (:func:`harness.batch.executors.compile_law`), so that no worker compiles either.
+    (:func:`harness.flight.compiled.compile_law`), so that no worker compiles either.
     Nothing to do with numba's compiler off (``NUMBA_DISABLE_JIT=1``).
     """
     if config.DISABLE_JIT:

@@ -64,6 +64,7 @@ from rich.progress import (
 )
 
 from harness.errors import EXIT_HOST_ERROR, STATUSES, UserError
+from harness.flight.compiled import compile_law
 
 #: Seconds a local worker stays alive without work before it exits (a later suite or
 #: campaign in the same process then starts a new one).
@@ -225,47 +226,6 @@ def _warm_worker(parent_pid: int | None = None, flights: bool = True) -> None:
             gc.freeze()
             gc.enable()
         _freeze_pending = True
-
-
-#: What :func:`compile_law` flies: each of the paper law's modes and INDI, each compiling
-#: what it calls (the fixed network places its nodes from Python, INDI has its own filters).
-COMPILE_FLIGHTS: tuple[tuple[str, str], ...] = (
-    ("controller.mode", "di"), ("controller.mode", "di+rbf"), ("controller.mode", "di+sorbfn"),
-    ("controller.law", "indi"),
-)
-
-
-def compile_law() -> float:
-    """Compile the shipped laws in this process, once per cache, before local workers get
-    runs: when the compiled law's cache (see :mod:`adaptive.kernels`) was not filled by
-    this function yet, fly the first 0.1 s of the shipped ``nominal`` card with each of
-    :data:`COMPILE_FLIGHTS` here, then mark the cache, so that every worker loads what this
-    process compiled instead of each compiling the same.
-
-    Returns
-    -------
-    float
-        Seconds it took (0 when the cache was filled already, or cannot be written: then
-        every process compiles in memory anyway).
-    """
-    # start-up time: the laws, the cards and the flight load where runs are flown
-    from adaptive import kernels  # noqa: PLC0415
-    from harness.cards.loader import shipped_card  # noqa: PLC0415
-    from harness.flight.run import run_card_file  # noqa: PLC0415
-
-    marker = kernels.cache_folder() / "compiled-by-harness"
-    if not kernels.cache_writable() or marker.exists():
-        return 0.0
-    start = time.perf_counter()
-    for path, value in COMPILE_FLIGHTS:
-        run_card_file(str(shipped_card("nominal")), None, 0,
-                      {"duration_s": 0.1, path: value}, plots=False)
-    kernels.compile_frame()  # and the frame's second half alone, which these do not call
-    try:
-        marker.write_text("the shipped laws were compiled into this folder\n")
-    except OSError:
-        pass  # the next process compiles (or loads) again: slower, nothing lost
-    return time.perf_counter() - start
 
 
 def _held_for(seconds: float) -> int:

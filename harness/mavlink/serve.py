@@ -240,9 +240,23 @@ def main(args: argparse.Namespace) -> int:
         return _serve(args, endpoints, card, key)
 
 
+def _compile_law_before_the_link() -> None:
+    """Compile the shipped laws here unless the cache holds them: compiled in the first
+    frame instead, they would hold the vehicle's loop (and its heartbeats) for the compile,
+    about 20 s of CPU, and a ground station would see the link lost."""
+    # start-up time: the flight layer only once the arguments are checked
+    from harness.flight.compiled import compile_law, law_is_cached  # noqa: PLC0415
+
+    if not law_is_cached():
+        print("compiling the shipped control laws before the link opens (once per version of "
+              "the law; about 20 s of CPU)", flush=True)
+        compile_law(in_memory=True)
+
+
 def _serve(args: argparse.Namespace, endpoints: list[Endpoint], card: Card | None,
            key: bytes | None) -> int:
     """Fly the bridge until stopped (``main`` once the arguments are checked)."""
+    _compile_law_before_the_link()
     flightgear = _flightgear(args.flightgear)
     try:
         vehicle = _vehicle(args, card, flightgear)

@@ -162,7 +162,7 @@ def test_workers_load_the_law_the_parent_compiled_and_compile_nothing(tmp_path: 
     get runs; the workers' runs add nothing to the cache and change none of its files."""
     env = {**os.environ, "NF15B_HARNESS_CACHE_DIR": str(tmp_path / "cache")}
     compiled = subprocess.run(
-        [sys.executable, "-c", "from harness.batch.executors import compile_law; "
+        [sys.executable, "-c", "from harness.flight.compiled import compile_law; "
          "print(compile_law() > 0)"], env=env, capture_output=True, text=True, timeout=900)
     assert compiled.stdout.split() == ["True"], compiled.stderr
     files = {p: p.stat().st_mtime_ns for p in (tmp_path / "cache").rglob("*")}

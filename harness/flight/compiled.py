@@ -1,0 +1,82 @@
+"""The compiled law compiled before a flight that cannot wait for it.
+
+The paper law's frame and INDI's filters are compiled by numba on their first call (about
+20 s of CPU the first time, then loaded from a cache per user and version:
+:mod:`adaptive.kernels`). Two kinds of process must not pay that inside a flight:
+
+- a local pool's workers (``harness regress``, campaigns): their parent calls
+  :func:`compile_law` before any run reaches them, so they only load the cache;
+- ``harness serve``: a live vehicle whose first frame compiled would send no heartbeat for
+  the compile's duration, and a ground station would see the link as lost. It calls
+  :func:`compile_law` with ``in_memory=True`` before its link opens.
+"""
+
+from __future__ import annotations
+
+import time
+
+#: What :func:`compile_law` flies: each of the paper law's modes and INDI, each compiling
+#: what it calls (the fixed network places its nodes from Python, INDI has its own filters).
+COMPILE_FLIGHTS: tuple[tuple[str, str], ...] = (
+    ("controller.mode", "di"), ("controller.mode", "di+rbf"), ("controller.mode", "di+sorbfn"),
+    ("controller.law", "indi"),
+)
+
+#: The file :func:`compile_law` leaves in the cache folder once it filled it.
+MARKER = "compiled-by-harness"
+
+
+def law_is_cached() -> bool:
+    """Whether :func:`compile_law` filled the compiled law's cache of this version already
+    (so a process loads the shipped laws instead of compiling them).
+
+    Returns
+    -------
+    bool
+        True when the cache folder can be written and holds :data:`MARKER`.
+    """
+    # start-up time: numba only where a law is compiled or loaded
+    from adaptive import kernels  # noqa: PLC0415
+
+    return kernels.cache_writable() and (kernels.cache_folder() / MARKER).exists()
+
+
+def compile_law(*, in_memory: bool = False) -> float:
+    """Compile the shipped laws in this process, once per cache: when the compiled law's
+    cache (see :mod:`adaptive.kernels`) was not filled by this function yet, fly the first
+    0.1 s of the shipped ``nominal`` card with each of :data:`COMPILE_FLIGHTS` here, then
+    mark the cache, so that every later process loads what this one compiled.
+
+    Parameters
+    ----------
+    in_memory : bool
+        Compile also when the cache folder cannot be written: then only this process has
+        the compiled law (what ``harness serve`` needs before its link opens). Without it,
+        such a call does nothing: every process compiles in memory anyway (a pool's
+        workers included).
+
+    Returns
+    -------
+    float
+        Seconds it took (0 when nothing was compiled).
+    """
+    # start-up time: the laws, the cards and the flight load where runs are flown
+    from adaptive import kernels  # noqa: PLC0415
+    from harness.cards.loader import shipped_card  # noqa: PLC0415
+    from harness.flight.run import run_card_file  # noqa: PLC0415
+
+    writable = kernels.cache_writable()
+    marker = kernels.cache_folder() / MARKER
+    if (writable and marker.exists()) or not (writable or in_memory):
+        return 0.0
+    start = time.perf_counter()
+    for path, value in COMPILE_FLIGHTS:
+        run_card_file(str(shipped_card("nominal")), None, 0,
+                      {"duration_s": 0.1, path: value}, plots=False)
+    kernels.compile_frame()  # and the frame's second half alone, which these do not call
+    if writable:
+        try:
+            marker.write_text("the shipped laws were compiled into this folder\n")
+        except OSError:
+            pass  # the next process compiles (or loads) again: slower, nothing lost
+    return time.perf_counter() - start
