@@ -9,6 +9,11 @@ The paper law's frame and INDI's filters are compiled by numba on their first ca
 - ``harness serve``: a live vehicle whose first frame compiled would send no heartbeat for
   the compile's duration, and a ground station would see the link as lost. It calls
   :func:`compile_law` with ``in_memory=True`` before its link opens.
+
+``harness run`` of a shipped law calls it too, before the flight, so that the flight's
+progress and its own wall time (``wall_time_s``) are the flight's, not the compile's.
+The flights here use the core layer only (no run folder, no verdict), so that the flight
+layer's modules can import this one.
 """
 
 from __future__ import annotations
@@ -60,19 +65,21 @@ def compile_law(*, in_memory: bool = False) -> float:
     float
         Seconds it took (0 when nothing was compiled).
     """
-    # start-up time: the laws, the cards and the flight load where runs are flown
+    # start-up time: the laws, the cards and the loop load where runs are flown
     from adaptive import kernels  # noqa: PLC0415
     from harness.cards.loader import shipped_card  # noqa: PLC0415
-    from harness.flight.run import run_card_file  # noqa: PLC0415
+    from harness.core.cards import apply_overrides, load_card  # noqa: PLC0415
+    from harness.core.loop import ClosedLoop  # noqa: PLC0415
 
     writable = kernels.cache_writable()
     marker = kernels.cache_folder() / MARKER
     if (writable and marker.exists()) or not (writable or in_memory):
         return 0.0
     start = time.perf_counter()
+    nominal = load_card(shipped_card("nominal"))
     for path, value in COMPILE_FLIGHTS:
-        run_card_file(str(shipped_card("nominal")), None, 0,
-                      {"duration_s": 0.1, path: value}, plots=False)
+        card = apply_overrides(nominal, {"duration_s": 0.1, path: value})
+        ClosedLoop.from_card(card, seed=0).run()
     kernels.compile_frame()  # and the frame's second half alone, which these do not call
     if writable:
         try:

@@ -59,7 +59,7 @@ from harness.cards import Card
 from harness.cards.schema import MARGIN_KINDS
 from harness.core.cards import apply_overrides, load_card, load_named_card
 from harness.core.environment import package_versions
-from harness.core.laws import ConfigError, build_law
+from harness.core.laws import SHIPPED_LAWS, ConfigError, build_law
 from harness.core.loop import ClosedLoop
 from harness.core.outdir import (
     FolderLock,
@@ -91,6 +91,7 @@ from harness.errors import (
     is_host_error,
     one_line,
 )
+from harness.flight.compiled import compile_law, law_is_cached
 from harness.report.plots import (
     RunPlotter,
     error_limits,
@@ -676,6 +677,19 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar or summary")
 
 
+def _compile_shipped_law(card: Card, *, quiet: bool) -> None:
+    """A shipped law whose compiled code this version has not compiled yet: compile the
+    shipped laws before the flight (:func:`harness.flight.compiled.compile_law`, once per
+    version and cache), saying so unless ``quiet``, so that the flight's progress and its
+    wall time are the flight's."""
+    if card.controller.law not in SHIPPED_LAWS or law_is_cached():
+        return
+    if not quiet:
+        print("compiling the shipped control laws before the flight (once per version of the "
+              "law; about 20 s of CPU)", flush=True)
+    compile_law()
+
+
 def main(args: argparse.Namespace) -> int:
     """Run ``harness run`` with the parsed ``args``: exit 0 PASS, 1 FAIL, ABORTED or a crash
     in judging (ERROR, the flight kept), 2 bad input, 4 UNCHECKED, 5 a host error (ERROR),
@@ -685,6 +699,7 @@ def main(args: argparse.Namespace) -> int:
     with RunPlotter.start() if not args.no_plots else nullcontext() as plotter:
         path, card = load_named_card(args.card, args.overrides)  # CardError: one line, exit 2
         check_out_dir(args.out, "--out")
+        _compile_shipped_law(card, quiet=args.quiet)
         with FolderLock(args.out, "harness run"):
             result = run_card(
                 card, seed=args.seed, out_dir=args.out, progress=not args.quiet,

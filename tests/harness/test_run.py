@@ -159,7 +159,10 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     )  # fmt: skip
     # wait for an event, "a tenth of the card is flown", not for a clock
     assert proc.stdout is not None
-    assert proc.stdout.readline().startswith("flying nominal")
+    first = proc.stdout.readline()
+    if first.startswith("compiling"):  # this version's first flight compiles the law first
+        first = proc.stdout.readline()
+    assert first.startswith("flying nominal")
     assert proc.stdout.readline().strip() == "30.0 s of 300 s flown"
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=120) == 130
@@ -174,3 +177,40 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     # the frame in flight when Ctrl-C lands is recorded but may not have completed
     last_s = tel["time_s"][-1]
     assert last_s - 1e-9 <= metrics["duration_s"] <= last_s + 0.01 + 1e-9
+
+
+def test_a_first_run_of_this_version_compiles_the_law_before_the_flight(tmp_path: Path) -> None:
+    """A cache the shipped laws were not compiled into (a copy of this process's, without its
+    marker, so the compile loads instead of taking 20 s): ``harness run`` says it compiles,
+    fills and marks the cache before the flight starts; ``--quiet`` says nothing; a marked
+    cache compiles nothing."""
+    import shutil
+
+    from adaptive import kernels
+    from harness.flight.compiled import MARKER, compile_law
+
+    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
+    folder = kernels.cache_folder()
+    copy = tmp_path / "cache" / folder.name
+
+    def run(*extra: str) -> list[str]:
+        out = tmp_path / f"out{len(list(tmp_path.iterdir()))}"
+        proc = subprocess.run(
+            [sys.executable, "-m", "harness", "run", "nominal", "--set", "duration_s=0.2",
+             "--no-plots", "--out", str(out), *extra], capture_output=True, text=True,
+            timeout=600, env={**os.environ, kernels.CACHE_DIR_VARIABLE: str(copy.parent)})
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout.splitlines()
+
+    for quiet in (False, True):
+        shutil.rmtree(copy, ignore_errors=True)
+        shutil.copytree(folder, copy)
+        (copy / MARKER).unlink()
+        lines = run(*(["--quiet"] if quiet else []))
+        assert (copy / MARKER).exists()  # compiled (here: loaded) and marked
+        if quiet:
+            assert lines == []
+        else:
+            assert lines[0].startswith("compiling the shipped control laws before the flight")
+            assert lines[1].startswith("flying nominal")
+    assert not any("compiling" in line for line in run())  # marked: nothing to compile
