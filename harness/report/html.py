@@ -16,8 +16,11 @@ from collections.abc import Iterable, Sequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from harness.report.plots import PNG_COMPRESSION_LEVEL
-
+#: zlib level of every PNG the harness writes (a run's plots, the report's figures): 1 encodes
+#: several times faster than PIL's default 6, for files about a tenth larger, the same pixels
+#: (measured on ``paper_stab_lock``'s plots; the paper suite report's 40 figures encode in
+#: 3.3 s against 5.2 s on a shared 2-core machine, 4.7 MB against 4.4 MB).
+PNG_COMPRESSION_LEVEL = 1
 RAD_TO_DEG = 180.0 / math.pi
 #: Rate, reference, command and error columns per axis (telemetry names, harness.columns).
 RATE_LETTER = {"roll": "p", "pitch": "q", "yaw": "r"}

@@ -36,11 +36,6 @@ Windows = Mapping[str, tuple[float, float]]
 
 #: Resolution of a run's PNG plots, dots per inch.
 RUN_PLOT_DPI = 90
-#: zlib level of every PNG the harness writes (a run's plots, the report's figures): 1 encodes
-#: several times faster than PIL's default 6, for files about a tenth larger, the same pixels
-#: (measured on ``paper_stab_lock``'s plots; the paper suite report's 40 figures encode in
-#: 3.3 s against 5.2 s on a shared 2-core machine, 4.7 MB against 4.4 MB).
-PNG_COMPRESSION_LEVEL = 1
 
 
 def error_limits(criteria: Iterable[Mapping[str, Any]]) -> dict[str, dict[str, float]]:
@@ -191,6 +186,9 @@ class _PlotJob:
 
 
 def _save(fig: Figure, path: Path) -> None:
+    # start-up time: the report's HTML helpers (matplotlib) only where a plot is saved
+    from harness.report.html import PNG_COMPRESSION_LEVEL  # noqa: PLC0415
+
     with atomic_path(path) as tmp:  # whole or not at all (harness.core.outdir)
         fig.savefig(tmp, format="png", dpi=RUN_PLOT_DPI,
                     pil_kwargs={"compress_level": PNG_COMPRESSION_LEVEL})
