@@ -31,19 +31,27 @@ COMPILE_FLIGHTS: tuple[tuple[str, str], ...] = (
 MARKER = "compiled-by-harness"
 
 
-def law_is_cached() -> bool:
-    """Whether :func:`compile_law` filled the compiled law's cache of this version already
-    (so a process loads the shipped laws instead of compiling them).
+def compile_needed(*, in_memory: bool = False) -> bool:
+    """Whether :func:`compile_law` with the same ``in_memory`` would compile (so a caller can
+    say so first).
+
+    Parameters
+    ----------
+    in_memory : bool
+        As for :func:`compile_law`.
 
     Returns
     -------
     bool
-        True when the cache folder can be written and holds :data:`MARKER`.
+        True when the cache folder can be written and lacks :data:`MARKER`, or (with
+        ``in_memory``) cannot be written.
     """
     # start-up time: numba only where a law is compiled or loaded
     from adaptive import kernels  # noqa: PLC0415
 
-    return kernels.cache_writable() and (kernels.cache_folder() / MARKER).exists()
+    if not kernels.cache_writable():
+        return in_memory
+    return not (kernels.cache_folder() / MARKER).exists()
 
 
 def compile_law(*, in_memory: bool = False) -> float:
@@ -65,25 +73,24 @@ def compile_law(*, in_memory: bool = False) -> float:
     float
         Seconds it took (0 when nothing was compiled).
     """
+    if not compile_needed(in_memory=in_memory):
+        return 0.0
     # start-up time: the laws, the cards and the loop load where runs are flown
     from adaptive import kernels  # noqa: PLC0415
     from harness.cards.loader import shipped_card  # noqa: PLC0415
     from harness.core.cards import apply_overrides, load_card  # noqa: PLC0415
     from harness.core.loop import ClosedLoop  # noqa: PLC0415
 
-    writable = kernels.cache_writable()
-    marker = kernels.cache_folder() / MARKER
-    if (writable and marker.exists()) or not (writable or in_memory):
-        return 0.0
     start = time.perf_counter()
     nominal = load_card(shipped_card("nominal"))
     for path, value in COMPILE_FLIGHTS:
         card = apply_overrides(nominal, {"duration_s": 0.1, path: value})
         ClosedLoop.from_card(card, seed=0).run()
     kernels.compile_frame()  # and the frame's second half alone, which these do not call
-    if writable:
+    if kernels.cache_writable():
         try:
-            marker.write_text("the shipped laws were compiled into this folder\n")
+            (kernels.cache_folder() / MARKER).write_text(
+                "the shipped laws were compiled into this folder\n")
         except OSError:
             pass  # the next process compiles (or loads) again: slower, nothing lost
     return time.perf_counter() - start

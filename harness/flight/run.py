@@ -91,7 +91,7 @@ from harness.errors import (
     is_host_error,
     one_line,
 )
-from harness.flight.compiled import compile_law, law_is_cached
+from harness.flight.compiled import compile_law, compile_needed
 from harness.report.plots import (
     RunPlotter,
     error_limits,
@@ -682,8 +682,8 @@ def _compile_shipped_law(card: Card, *, quiet: bool) -> None:
     shipped laws before the flight (:func:`harness.flight.compiled.compile_law`, once per
     version and cache), saying so unless ``quiet``, so that the flight's progress and its
     wall time are the flight's."""
-    if card.controller.law not in SHIPPED_LAWS or law_is_cached():
-        return
+    if card.controller.law not in SHIPPED_LAWS or not compile_needed():
+        return  # compiled, or a cache that cannot be written (each process compiles in memory)
     if not quiet:
         print("compiling the shipped control laws before the flight (once per version of the "
               "law; about 20 s of CPU)", flush=True)

@@ -245,9 +245,9 @@ def _compile_law_before_the_link() -> None:
     frame instead, they would hold the vehicle's loop (and its heartbeats) for the compile,
     about 20 s of CPU, and a ground station would see the link lost."""
     # start-up time: the flight layer only once the arguments are checked
-    from harness.flight.compiled import compile_law, law_is_cached  # noqa: PLC0415
+    from harness.flight.compiled import compile_law, compile_needed  # noqa: PLC0415
 
-    if not law_is_cached():
+    if compile_needed(in_memory=True):
         print("compiling the shipped control laws before the link opens (once per version of "
               "the law; about 20 s of CPU)", flush=True)
         compile_law(in_memory=True)
