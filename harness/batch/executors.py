@@ -43,6 +43,7 @@ import atexit
 import concurrent.futures as cf
 import gc
 import os
+import sys
 import threading
 import time
 import traceback
@@ -64,7 +65,7 @@ from rich.progress import (
 )
 
 from harness.errors import EXIT_HOST_ERROR, STATUSES, UserError
-from harness.flight.compiled import compile_law
+from harness.flight.compiled import compile_law, compile_needed
 
 #: Seconds a local worker stays alive without work before it exits (a later suite or
 #: campaign in the same process then starts a new one).
@@ -226,6 +227,24 @@ def _warm_worker(parent_pid: int | None = None, flights: bool = True) -> None:
             gc.freeze()
             gc.enable()
         _freeze_pending = True
+
+
+def compile_for_workers(pool: Pool) -> None:
+    """Compile the shipped laws in this process before a local pool's workers get runs, so
+    that they only load them (:func:`harness.flight.compiled.compile_law`, once per version
+    and cache), with one line on standard error when it compiles. A Dask cluster's workers
+    compile on their own machines.
+
+    Parameters
+    ----------
+    pool : Pool
+        The pool the runs go to.
+    """
+    if pool.scheduler is not None or not compile_needed():
+        return
+    print("compiling the shipped control laws before the runs (once per version of the law; "
+          "about 20 s of CPU)", file=sys.stderr, flush=True)
+    compile_law()
 
 
 def _held_for(seconds: float) -> int:
@@ -641,8 +660,8 @@ def run_specs(
     list of RunOutcome
         One per spec, in the order of ``specs``.
     """
-    if pool.scheduler is None:
-        compile_law()  # here, once, before any run reaches a worker: the workers load it
+    if specs:
+        compile_for_workers(pool)
     outcomes: list[RunOutcome | None] = [None] * len(specs)
     tally = dict.fromkeys(STATUSES, 0)
     with _progress(label, progress) as bar:

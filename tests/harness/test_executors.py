@@ -156,6 +156,36 @@ def test_run_specs_flies_real_cards_in_spec_order(tmp_path: Path) -> None:
     assert comparable(local) == comparable(outcomes[1].metrics)
 
 
+def test_a_local_pool_says_it_compiles_the_law_once_before_its_workers(tmp_path: Path) -> None:
+    """A cache the shipped laws were not compiled into (a copy of this process's without its
+    marker, so the compile loads instead of taking 20 s): the parent of a local pool
+    (``harness regress``, campaigns, ``harness benchmark``) compiles them, saying so in one
+    line on standard error, and marks the cache; then it has nothing to compile or say."""
+    import shutil
+
+    from adaptive import kernels
+    from harness.flight.compiled import MARKER, compile_law
+
+    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
+    copy = tmp_path / "cache" / kernels.cache_folder().name
+    shutil.copytree(kernels.cache_folder(), copy)
+    (copy / MARKER).unlink()
+    script = ("from harness.batch.executors import Pool, compile_for_workers\n"
+              "compile_for_workers(Pool(workers=2))\n")
+
+    def parent() -> str:
+        proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                              timeout=600, env={**os.environ,
+                                                kernels.CACHE_DIR_VARIABLE: str(copy.parent)})
+        assert proc.returncode == 0, proc.stderr
+        return proc.stderr
+
+    (line,) = parent().splitlines()
+    assert line.startswith("compiling the shipped control laws before the runs")
+    assert (copy / MARKER).exists()
+    assert parent() == ""
+
+
 @pytest.mark.slow
 def test_workers_load_the_law_the_parent_compiled_and_compile_nothing(tmp_path: Path) -> None:
     """A fresh cache folder: the pool's parent compiles the shipped laws before its workers

@@ -36,7 +36,14 @@ from typing import Any
 
 from harness import __version__
 from harness.batch.benchmark.caseset import CaseSet, RunPlan
-from harness.batch.executors import Completed, Pool, RunSpec, execute_run, map_unordered
+from harness.batch.executors import (
+    Completed,
+    Pool,
+    RunSpec,
+    compile_for_workers,
+    execute_run,
+    map_unordered,
+)
 from harness.core.cards import load_card
 from harness.core.laws import ConfigError, build_law, law_spec_from
 from harness.core.outdir import check_out_dir, make_out_dir
@@ -455,6 +462,8 @@ def fly(out_dir: Path, laws: Sequence[Law], plans: Sequence[RunPlan], pool: Pool
         for law, plan in jobs
     ]
     progress = Progress(len(specs), pool.slots, printer or (lambda _line: None))
+    if specs:
+        compile_for_workers(pool)
     for done in map_unordered(pool, fly_job, specs):
         law, plan = jobs[done.index]
         record = make_record(plan, law, done, telemetry, track)
