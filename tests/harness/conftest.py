@@ -144,6 +144,28 @@ def serve_process() -> type[ServeProcess]:
     return ServeProcess
 
 
+@pytest.fixture()
+def unmarked_cache(tmp_path: Path):
+    """A function giving a fresh copy of this process's compiled-law cache without the marker
+    of :func:`harness.flight.compiled.compile_law` (so a process on it compiles the shipped
+    laws again, loading each from the copy instead of taking 20 s): it returns the folder to
+    name in ``NF15B_HARNESS_CACHE_DIR`` and the copy's cache folder."""
+    from adaptive import kernels
+    from harness.flight.compiled import MARKER, compile_law
+
+    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
+    folder = kernels.cache_folder()
+
+    def copy() -> tuple[Path, Path]:
+        copied = tmp_path / "cache" / folder.name
+        shutil.rmtree(copied, ignore_errors=True)
+        shutil.copytree(folder, copied)
+        (copied / MARKER).unlink()
+        return copied.parent, copied
+
+    return copy
+
+
 # --- a page in headless chromium ------------------------------------------------------------
 
 #: Flags of the headless browser: no sandbox (containers), no GPU, nothing fetched on its own.

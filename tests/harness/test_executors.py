@@ -156,27 +156,22 @@ def test_run_specs_flies_real_cards_in_spec_order(tmp_path: Path) -> None:
     assert comparable(local) == comparable(outcomes[1].metrics)
 
 
-def test_a_local_pool_says_it_compiles_the_law_once_before_its_workers(tmp_path: Path) -> None:
+def test_a_local_pool_says_it_compiles_the_law_once_before_its_workers(unmarked_cache) -> None:
     """A cache the shipped laws were not compiled into (a copy of this process's without its
     marker, so the compile loads instead of taking 20 s): the parent of a local pool
     (``harness regress``, campaigns, ``harness benchmark``) compiles them, saying so in one
     line on standard error, and marks the cache; then it has nothing to compile or say."""
-    import shutil
-
     from adaptive import kernels
-    from harness.flight.compiled import MARKER, compile_law
+    from harness.flight.compiled import MARKER
 
-    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
-    copy = tmp_path / "cache" / kernels.cache_folder().name
-    shutil.copytree(kernels.cache_folder(), copy)
-    (copy / MARKER).unlink()
+    cache_dir, copy = unmarked_cache()
     script = ("from harness.batch.executors import Pool, compile_for_workers\n"
               "compile_for_workers(Pool(workers=2))\n")
 
     def parent() -> str:
         proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                               timeout=600, env={**os.environ,
-                                                kernels.CACHE_DIR_VARIABLE: str(copy.parent)})
+                                                kernels.CACHE_DIR_VARIABLE: str(cache_dir)})
         assert proc.returncode == 0, proc.stderr
         return proc.stderr
 

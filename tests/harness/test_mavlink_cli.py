@@ -84,22 +84,17 @@ def test_a_listening_ground_station_gets_telemetry_and_commands_back(serve_proce
         gs.close()
 
 
-def test_serve_compiles_the_law_before_its_link_opens(serve_process, tmp_path, monkeypatch):
+def test_serve_compiles_the_law_before_its_link_opens(serve_process, unmarked_cache,
+                                                      monkeypatch):
     """A cache the shipped laws were not compiled into: ``harness serve`` compiles them (here
     into a copy of this process's cache, so it loads instead of compiling for 20 s) and only
     then opens its link, so its loop never stops for a compile with a ground station on it
     (which would see no heartbeat for the compile's duration)."""
-    import shutil
-
     from adaptive import kernels
-    from harness.flight.compiled import MARKER, compile_law
+    from harness.flight.compiled import MARKER
 
-    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
-    folder = kernels.cache_folder()
-    copy = tmp_path / "cache" / folder.name
-    shutil.copytree(folder, copy)
-    (copy / MARKER).unlink()
-    monkeypatch.setenv(kernels.CACHE_DIR_VARIABLE, str(copy.parent))
+    cache_dir, copy = unmarked_cache()
+    monkeypatch.setenv(kernels.CACHE_DIR_VARIABLE, str(cache_dir))
     with serve_process() as serve:
         assert (copy / MARKER).exists()  # compiled before it listened
         compiling = next(i for i, line in enumerate(serve.lines) if "compiling" in line)

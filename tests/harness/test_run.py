@@ -179,38 +179,31 @@ def test_ctrl_c_leaves_readable_telemetry_and_metrics(tmp_path: Path) -> None:
     assert last_s - 1e-9 <= metrics["duration_s"] <= last_s + 0.01 + 1e-9
 
 
-def test_a_first_run_of_this_version_compiles_the_law_before_the_flight(tmp_path: Path) -> None:
+def test_a_first_run_of_this_version_compiles_the_law_before_the_flight(
+        tmp_path: Path, unmarked_cache) -> None:
     """A cache the shipped laws were not compiled into (a copy of this process's, without its
     marker, so the compile loads instead of taking 20 s): ``harness run`` says it compiles,
     fills and marks the cache before the flight starts; ``--quiet`` says nothing; a marked
     cache compiles nothing."""
-    import shutil
-
     from adaptive import kernels
-    from harness.flight.compiled import MARKER, compile_law
+    from harness.flight.compiled import MARKER
 
-    compile_law()  # this process's cache holds the shipped laws (loaded, or compiled now)
-    folder = kernels.cache_folder()
-    copy = tmp_path / "cache" / folder.name
-
-    def run(*extra: str) -> list[str]:
+    def run(cache_dir: Path, *extra: str) -> list[str]:
         out = tmp_path / f"out{len(list(tmp_path.iterdir()))}"
         proc = subprocess.run(
             [sys.executable, "-m", "harness", "run", "nominal", "--set", "duration_s=0.2",
              "--no-plots", "--out", str(out), *extra], capture_output=True, text=True,
-            timeout=600, env={**os.environ, kernels.CACHE_DIR_VARIABLE: str(copy.parent)})
+            timeout=600, env={**os.environ, kernels.CACHE_DIR_VARIABLE: str(cache_dir)})
         assert proc.returncode == 0, proc.stderr
         return proc.stdout.splitlines()
 
     for quiet in (False, True):
-        shutil.rmtree(copy, ignore_errors=True)
-        shutil.copytree(folder, copy)
-        (copy / MARKER).unlink()
-        lines = run(*(["--quiet"] if quiet else []))
+        cache_dir, copy = unmarked_cache()
+        lines = run(cache_dir, *(["--quiet"] if quiet else []))
         assert (copy / MARKER).exists()  # compiled (here: loaded) and marked
         if quiet:
             assert lines == []
         else:
             assert lines[0].startswith("compiling the shipped control laws before the flight")
             assert lines[1].startswith("flying nominal")
-    assert not any("compiling" in line for line in run())  # marked: nothing to compile
+    assert not any("compiling" in line for line in run(cache_dir))  # marked: nothing to do
