@@ -65,7 +65,7 @@ from rich.progress import (
 )
 
 from harness.errors import EXIT_HOST_ERROR, STATUSES, UserError
-from harness.flight.compiled import compile_law, compile_needed
+from harness.flight.compiled import compile_law_saying
 
 #: Seconds a local worker stays alive without work before it exits (a later suite or
 #: campaign in the same process then starts a new one).
@@ -240,11 +240,8 @@ def compile_for_workers(pool: Pool) -> None:
     pool : Pool
         The pool the runs go to.
     """
-    if pool.scheduler is not None or not compile_needed():
-        return
-    print("compiling the shipped control laws before the runs (once per version of the law; "
-          "about 20 s of CPU)", file=sys.stderr, flush=True)
-    compile_law()
+    if pool.scheduler is None:
+        compile_law_saying("the runs", sys.stderr)
 
 
 def _held_for(seconds: float) -> int:

@@ -19,6 +19,7 @@ layer's modules can import this one.
 from __future__ import annotations
 
 import time
+from typing import TextIO
 
 #: What :func:`compile_law` flies: each of the paper law's modes and INDI, each compiling
 #: what it calls (the fixed network places its nodes from Python, INDI has its own filters).
@@ -94,3 +95,29 @@ def compile_law(*, in_memory: bool = False) -> float:
         except OSError:
             pass  # the next process compiles (or loads) again: slower, nothing lost
     return time.perf_counter() - start
+
+
+def compile_law_saying(before: str, stream: TextIO | None, *, in_memory: bool = False) -> float:
+    """:func:`compile_law`, with one line on ``stream`` first when it compiles (the one
+    wording of every command that compiles before its work).
+
+    Parameters
+    ----------
+    before : str
+        What the compile comes before (``"the runs"``, ``"the flight"``, ...).
+    stream : file-like or None
+        Where the line goes; None says nothing.
+    in_memory : bool
+        As for :func:`compile_law`.
+
+    Returns
+    -------
+    float
+        Seconds it took (0 when nothing was compiled).
+    """
+    if not compile_needed(in_memory=in_memory):
+        return 0.0
+    if stream is not None:
+        print(f"compiling the shipped control laws before {before} (once per version of the "
+              "law; about 20 s of CPU)", file=stream, flush=True)
+    return compile_law(in_memory=in_memory)

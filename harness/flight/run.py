@@ -91,7 +91,7 @@ from harness.errors import (
     is_host_error,
     one_line,
 )
-from harness.flight.compiled import compile_law, compile_needed
+from harness.flight.compiled import compile_law_saying
 from harness.report.plots import (
     RunPlotter,
     error_limits,
@@ -682,12 +682,10 @@ def _compile_shipped_law(card: Card, *, quiet: bool) -> None:
     shipped laws before the flight (:func:`harness.flight.compiled.compile_law`, once per
     version and cache), saying so unless ``quiet``, so that the flight's progress and its
     wall time are the flight's."""
-    if card.controller.law not in SHIPPED_LAWS or not compile_needed():
-        return  # compiled, or a cache that cannot be written (each process compiles in memory)
-    if not quiet:
-        print("compiling the shipped control laws before the flight (once per version of the "
-              "law; about 20 s of CPU)", flush=True)
-    compile_law()
+    # nothing when compiled, or when the cache cannot be written (each process compiles in
+    # memory then)
+    if card.controller.law in SHIPPED_LAWS:
+        compile_law_saying("the flight", None if quiet else sys.stdout)
 
 
 def main(args: argparse.Namespace) -> int:

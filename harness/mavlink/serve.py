@@ -245,12 +245,9 @@ def _compile_law_before_the_link() -> None:
     frame instead, they would hold the vehicle's loop (and its heartbeats) for the compile,
     about 20 s of CPU, and a ground station would see the link lost."""
     # start-up time: the flight layer only once the arguments are checked
-    from harness.flight.compiled import compile_law, compile_needed  # noqa: PLC0415
+    from harness.flight.compiled import compile_law_saying  # noqa: PLC0415
 
-    if compile_needed(in_memory=True):
-        print("compiling the shipped control laws before the link opens (once per version of "
-              "the law; about 20 s of CPU)", flush=True)
-        compile_law(in_memory=True)
+    compile_law_saying("the link opens", sys.stdout, in_memory=True)
 
 
 def _serve(args: argparse.Namespace, endpoints: list[Endpoint], card: Card | None,
